@@ -1,0 +1,79 @@
+"""The warehouse-mj command line: help, the layout command and its error paths."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from warehouse_mj.cli import COMMANDS, main
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "warehouse_mj.cli", *args], capture_output=True, text=True)
+
+
+def test_help_lists_every_subcommand():
+    result = run_cli("--help")
+    assert result.returncode == 0
+    for name in COMMANDS:
+        assert name in result.stdout
+
+
+def test_layout_writes_three_files(tmp_path):
+    result = run_cli("layout", "--seed", "7", "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["layout.json", "map.png", "warehouse.xml"]
+    assert "mujoco.viewer" in result.stdout
+
+
+def test_layout_options_override_the_preset(tmp_path):
+    result = run_cli("layout", "--seed", "2", "--preset", "small", "--aisle-width", "1.2", "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert '"aisle_width_m": 1.2' in (tmp_path / "layout.json").read_text()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["layout", "--seed", "7", "--aisle-width", "0.5"],
+        ["layout", "--seed", "7", "--rack-rows", "50"],
+        ["layout", "--seed", "7", "--rack-depth", "-1"],
+        ["layout", "--seed", "7", "--rack-length", "abc"],
+        ["layout", "--seed", "-3"],
+        ["layout", "--seed", "1.5"],
+        ["layout", "--seed", "7", "--preset", "gigantic"],
+        ["layout", "--seed", "7", "--floor-width", "nan"],
+        ["layout", "--seed", "7", "--no-such-flag", "1"],
+        ["layout"],
+        ["nonsense"],
+        [],
+    ],
+)
+def test_bad_arguments_give_one_line_and_exit_2_and_write_nothing(tmp_path, args):
+    out = tmp_path / "out"
+    extra = ["--out", str(out)] if args and args[0] == "layout" and args != ["layout"] else []
+    result = run_cli(*args, *extra)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    if args:
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+        assert "error" in result.stderr
+    assert not out.exists()
+
+
+def test_out_that_is_a_file_is_refused(tmp_path):
+    target = tmp_path / "f"
+    target.write_text("")
+    assert main(["layout", "--seed", "1", "--out", str(target)]) == 2
+
+
+def test_the_simulation_package_imports_and_generates_without_torch(tmp_path):
+    code = (
+        "import sys; from warehouse_mj.cli import main; "
+        f"assert main(['layout', '--seed', '1', '--out', {str(tmp_path)!r}]) == 0; "
+        "assert 'torch' not in sys.modules, 'torch was imported'"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr

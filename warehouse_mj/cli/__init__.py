@@ -1,0 +1,68 @@
+"""The ``warehouse-mj`` command line: one subcommand per job.
+
+Each subcommand lives in its own module with ``add_arguments(parser)`` and ``run(args)``; the
+module imports its heavy dependencies inside ``run``, so ``warehouse-mj --help`` and a layout
+never load torch or the training stack.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from warehouse_mj.errors import UserError
+
+# name -> (module, one-line help). Modules are imported only when their command runs.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "layout": ("warehouse_mj.cli.layout", "generate a warehouse layout: MJCF, layout.json and map.png"),
+}
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        """Print ``prog: error: message`` and exit 2 (argparse prints the usage too)."""
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> OneLineParser:
+    """The top-level parser with every subcommand's arguments."""
+    parser = OneLineParser(
+        prog="warehouse-mj",
+        description="Warehouse robot navigation in MuJoCo: layouts, training, evaluation, videos.",
+    )
+    from warehouse_mj import __version__
+
+    parser.add_argument("--version", action="version", version=f"warehouse-mj {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    for name, (module_name, help_text) in COMMANDS.items():
+        command = sub.add_parser(name, help=help_text, description=help_text)
+        module = importlib.import_module(module_name)
+        module.add_arguments(command)
+        command.set_defaults(_module=module_name)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    module = importlib.import_module(args._module)
+    try:
+        return int(module.run(args) or 0)
+    except UserError as exc:
+        sys.stderr.write(f"warehouse-mj {args.command}: error: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"warehouse-mj {args.command}: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
