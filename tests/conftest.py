@@ -17,6 +17,12 @@ def scene_model() -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(str(assets.DIFFBOT_SCENE_XML))
 
 
-def warning_counts(data: mujoco.MjData) -> dict[str, int]:
+def _warning_counts(data: mujoco.MjData) -> dict[str, int]:
     """Non-zero MuJoCo warning counters by name."""
     return {mujoco.mjtWarning(i).name: int(w.number) for i, w in enumerate(data.warning) if w.number}
+
+
+@pytest.fixture(scope="session")
+def warning_counts():
+    """A function: MjData -> its non-zero warning counters by name."""
+    return _warning_counts

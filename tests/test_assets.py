@@ -9,7 +9,6 @@ import sys
 import mujoco
 import numpy as np
 import pytest
-from conftest import warning_counts
 
 from warehouse_mj import assets
 from warehouse_mj.layout import PRESETS, generate_layout
@@ -37,7 +36,7 @@ def test_assets_exist():
 
 
 @pytest.mark.parametrize("path", ALL_XML, ids=lambda p: str(p.relative_to(assets.ASSETS_DIR)))
-def test_every_asset_compiles_and_steps_without_warnings(path):
+def test_every_asset_compiles_and_steps_without_warnings(path, warning_counts):
     model = mujoco.MjModel.from_xml_path(str(path))
     data = _step_with_random_controls(model, 2.0)
     assert warning_counts(data) == {}
@@ -45,7 +44,7 @@ def test_every_asset_compiles_and_steps_without_warnings(path):
 
 
 @pytest.mark.parametrize("preset", sorted(PRESETS))
-def test_every_preset_layout_compiles_and_steps_without_warnings(preset, robot):
+def test_every_preset_layout_compiles_and_steps_without_warnings(preset, robot, warning_counts):
     layout = generate_layout(PRESETS[preset], seed=11, robot=robot, preset=preset)
     model = build_spec(layout, robot).compile()
     data = _step_with_random_controls(model, 2.0, seed=1)

@@ -7,7 +7,6 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from conftest import warning_counts
 
 from warehouse_mj import assets
 from warehouse_mj.robot import DiffDrive, RobotSpec
@@ -43,7 +42,7 @@ class Drive:
 
 
 @pytest.mark.parametrize("speed", [1.0, 1.5])
-def test_stop_command_stops_within_declared_braking_distance(scene_model, robot, speed):
+def test_stop_command_stops_within_declared_braking_distance(scene_model, robot, speed, warning_counts):
     sim = Drive(scene_model, robot)
     sim.command(speed, 0.0)
     sim.run(3.0)

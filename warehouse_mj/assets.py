@@ -23,6 +23,7 @@ LEFT_WHEEL_VEL_SENSOR = "left_wheel_vel"
 RIGHT_WHEEL_VEL_SENSOR = "right_wheel_vel"
 BUMPER_SENSOR = "bumper"
 WHEEL_GEOMS = ("left_wheel", "right_wheel")
+WHEEL_ACTUATORS = (LEFT_WHEEL_ACTUATOR, RIGHT_WHEEL_ACTUATOR)
 FLOOR_GEOM = "floor"
 HOME_KEYFRAME = "home"
 

@@ -77,3 +77,35 @@ def test_the_simulation_package_imports_and_generates_without_torch(tmp_path):
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_bench_writes_its_json(tmp_path):
+    import json
+
+    out = tmp_path / "bench.json"
+    result = run_cli(
+        "bench", "--envs", "2", "--steps", "3", "--preset", "small", "--density", "low", "--json", str(out)
+    )
+    assert result.returncode == 0, result.stderr
+    doc = json.loads(out.read_text())
+    assert set(doc["env_steps_per_s"]) == {"1", "2"}
+    assert doc["reference_env_steps_per_s"] > 0 and doc["ratio"] > 0
+    for key in ("density", "substeps", "beams", "threads", "timestep_s"):
+        assert key in doc["settings"]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["bench", "--envs", "0"],
+        ["bench", "--envs", "x"],
+        ["bench", "--density", "rush"],
+        ["bench", "--randomization", "no_such_file.yaml", "--envs", "1", "--steps", "1"],
+        ["bench", "--threads", "-1"],
+    ],
+)
+def test_bench_bad_arguments(args):
+    result = run_cli(*args)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr

@@ -16,6 +16,7 @@ from warehouse_mj.errors import UserError
 # name -> (module, one-line help). Modules are imported only when their command runs.
 COMMANDS: dict[str, tuple[str, str]] = {
     "layout": ("warehouse_mj.cli.layout", "generate a warehouse layout: MJCF, layout.json and map.png"),
+    "bench": ("warehouse_mj.cli.bench", "measure environment throughput against the no-Python MuJoCo reference"),
 }
 
 

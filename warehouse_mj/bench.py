@@ -1,0 +1,129 @@
+"""Throughput of the environment against the same physics and lidar work with no Python in the loop.
+
+``warehouse-mj bench`` steps WarehouseNavBatch with a simple pursuit controller (so episodes
+end and reset as in use) and reports env-steps per second; only ``step`` is timed, not the
+controller. The reference takes the same compiled scene in the same state and runs it through
+``mujoco.batch.Batch.rollout``: the substeps of many control periods in one C call, the lidar
+computed every control period by its periodic rangefinders, the same contacts and sensors.
+Ours over the reference is the share of the machine the environment leaves to the physics.
+
+The machines are shared and noisy, so the environment and the reference are timed in
+alternating rounds on one batch (the reference's state is restored after each round) and
+the ratio is taken of the medians.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from warehouse_mj.env.batched import WarehouseNavBatch
+from warehouse_mj.env.config import EnvConfig
+
+
+def pursuit_actions(env: WarehouseNavBatch) -> np.ndarray:
+    """Steer toward the route's subgoal, slowing for what the lidar sees ahead.
+
+    A cheap stand-in for a policy (vectorized, a few microseconds), so that benchmark episodes
+    end by success, collision or timeout at rates like a real controller's.
+    """
+    heading = env.proprio[:, 3].astype(np.float64)
+    scan = env.scan_stack[:, -1]
+    beams = scan.shape[1]
+    front = np.concatenate([scan[:, : beams // 12], scan[:, -beams // 12 :]], axis=1).min(axis=1)
+    front_m = front * env.robot.lidar_range_max_m - 0.5 * env.robot.footprint_length_m
+    w = np.clip(2.0 * heading, -2.0, 2.0)
+    v = np.clip(0.8 * (front_m - 0.3), 0.0, 1.2) * (np.abs(heading) < 0.8)
+    return np.stack([v, w], axis=1)
+
+
+def _time_env(env: WarehouseNavBatch, steps: int, outcomes: dict[str, int]) -> float:
+    """Seconds spent in ``env.step`` over ``steps`` control steps."""
+    elapsed = 0.0
+    for _ in range(steps):
+        actions = pursuit_actions(env)  # the controller's time is not the environment's
+        start = time.perf_counter()
+        *_, info = env.step(actions)
+        elapsed += time.perf_counter() - start
+        for episode in info.get("episodes", ()):
+            outcomes[episode["outcome"]] = outcomes.get(episode["outcome"], 0) + 1
+    return elapsed
+
+
+def _time_reference(env: WarehouseNavBatch, steps: int) -> float:
+    """Seconds for the same scene to roll out ``steps`` control periods in one C call per world."""
+    elapsed = 0.0
+    for world in env.worlds:
+        saved = world.batch.state.copy()
+        nstep = steps * world.substeps
+        out = {"qpos": np.empty((world.n, nstep, world.model.nq))}
+        start = time.perf_counter()
+        world.batch.rollout(nstep, record=("qpos",), out=out)
+        elapsed += time.perf_counter() - start
+        world.batch.state[:] = saved
+    return elapsed
+
+
+def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_reference: bool) -> dict:
+    """Env-steps/s of one batch size (and of the reference), medians over alternating rounds."""
+    env = WarehouseNavBatch(config, num_envs)
+    env.reset()
+    outcomes: dict[str, int] = {}
+    _time_env(env, 10, outcomes)
+    ours, reference = [], []
+    for _ in range(rounds):
+        ours.append(num_envs * steps / _time_env(env, steps, outcomes))
+        if with_reference:
+            reference.append(num_envs * steps / _time_reference(env, steps))
+    world = env.worlds[0]
+    result = {
+        "env_steps_per_s": statistics.median(ours),
+        "reference_env_steps_per_s": statistics.median(reference) if reference else None,
+        "outcomes": outcomes,
+        "people": world.counts.people,
+        "agvs": int(sum(world.counts.agvs_per_track)),
+        "debris": world.counts.debris,
+        "geoms": int(world.model.ngeom),
+        "substeps": world.substeps,
+        "timestep_s": world.timestep_s,
+        "beams": env.robot.lidar_beams,
+    }
+    env.close()
+    return result
+
+
+def run_bench(config: EnvConfig, env_counts: tuple[int, ...], steps: int, reference_envs: int, rounds: int = 5) -> dict:
+    """The benchmark's JSON document (see ``warehouse-mj bench --help``)."""
+    result: dict = {"env_steps_per_s": {}, "details": {}}
+    for n in env_counts:
+        with_reference = n == reference_envs
+        # small batches run more steps so that every timing covers a similar amount of work
+        measured = bench(config, n, max(10, steps * 16 // max(n, 16)), rounds if with_reference else 3, with_reference)
+        result["env_steps_per_s"][str(n)] = round(measured.pop("env_steps_per_s"), 1)
+        reference = measured.pop("reference_env_steps_per_s")
+        if with_reference:
+            result["reference_env_steps_per_s"] = round(reference, 1)
+            result["ratio"] = round(result["env_steps_per_s"][str(n)] / reference, 3)
+        result["details"][str(n)] = measured
+    detail = result["details"][str(reference_envs)]
+    result["settings"] = {
+        "density": config.density,
+        "layout_preset": config.layout_preset,
+        "randomization": config.randomization,
+        "control_hz": config.control_hz,
+        "substeps": detail["substeps"],
+        "timestep_s": detail["timestep_s"],
+        "beams": detail["beams"],
+        "threads": config.threads,
+        "people": detail["people"],
+        "agvs": detail["agvs"],
+        "debris": detail["debris"],
+        "geoms": detail["geoms"],
+        "steps_per_round": steps,
+        "rounds": rounds,
+        "reference": "mujoco.batch.Batch.rollout of the same scene and state, lidar at 10 Hz, no Python inside",
+        "reference_envs": reference_envs,
+    }
+    return result

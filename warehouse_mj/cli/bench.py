@@ -1,0 +1,56 @@
+"""``warehouse-mj bench``: env-steps/s for 1, 16 and N environments, and the no-Python reference."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+DENSITIES = ("none", "low", "medium", "high")
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid positive integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``warehouse-mj bench``."""
+    parser.add_argument("--envs", type=_positive, default=64, help="largest batch size (default: %(default)s)")
+    parser.add_argument(
+        "--density", choices=DENSITIES, default="medium", help="obstacle density (default: %(default)s)"
+    )
+    parser.add_argument("--preset", default="medium", help="layout preset (default: %(default)s)")
+    parser.add_argument("--randomization", default="nominal", help="randomization preset or YAML file")
+    parser.add_argument("--steps", type=_positive, default=200, help="control steps per timing at 16+ envs")
+    parser.add_argument("--threads", type=int, default=0, help="MuJoCo threads (0: all CPUs)")
+    parser.add_argument("--json", type=Path, metavar="FILE", help="also write the result to FILE")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark and print its JSON."""
+    from warehouse_mj.bench import run_bench
+    from warehouse_mj.env.config import EnvConfig
+    from warehouse_mj.errors import UserError
+    from warehouse_mj.fileio import write_text_atomic
+
+    if args.threads < 0:
+        raise UserError(f"--threads must be >= 0, got {args.threads}")
+    config = EnvConfig(
+        layout_preset=args.preset, density=args.density, randomization=args.randomization, threads=args.threads
+    )
+    config.validate("bench")
+    counts = tuple(sorted({1, min(16, args.envs), args.envs}))
+    result = run_bench(config, counts, args.steps, reference_envs=args.envs)
+    result["settings"]["cpus"] = os.cpu_count()
+    text = json.dumps(result, indent=2)
+    print(text)
+    if args.json is not None:
+        write_text_atomic(args.json, text + "\n")
+    return 0

@@ -1,0 +1,117 @@
+"""Configuration of the navigation environment: one plain dataclass, loadable from a dict or YAML.
+
+Every threshold the task uses lives here (or in the preset files it names), never in code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from warehouse_mj.errors import UserError
+
+DEFAULT_REWARD_WEIGHTS = {
+    "progress": 1.0,  # per metre of route distance gained
+    "success": 10.0,  # once, on reaching the goal
+    "collision": -10.0,  # once, on any contact (binary, as in the paper's baseline)
+    "time": -0.01,  # per control step
+}
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything that defines the task; see README "The navigation environment"."""
+
+    layout_preset: str = "medium"
+    layout_seeds: tuple[int, ...] = (0,)  # environment i drives layout_seeds[i % len(layout_seeds)]
+    layout_dir: str | None = None  # or a folder/file written by `warehouse-mj layout` (one layout)
+    density: str = "medium"  # none, low, medium, high (warehouse_mj.obstacles.density)
+    people: int | None = None  # explicit counts override the density
+    agvs: int | None = None
+    debris: int | None = None
+    randomization: str = "nominal"  # preset name (none, nominal, sim2real) or a YAML path
+    near_miss: str = "default"  # near-miss operator preset (default, day_shift, night_shift) or a YAML path
+    control_hz: float = 10.0
+    seed: int = 0
+    min_route_m: float = 10.0  # start and goal at least this far apart along free space
+    goal_tolerance_m: float = 0.3
+    timeout_base_s: float = 15.0  # timeout = base + route length / (fraction x top speed)
+    timeout_speed_fraction: float = 0.4
+    lookahead_m: float = 1.75  # subgoal distance ahead along the global route
+    spawn_keepout_m: float = 1.5  # no obstacle spawns this close to the start or goal
+    reward_weights: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_REWARD_WEIGHTS))
+    near_miss_reward_weight: float = 0.0  # > 0: the reward-shaped variant subtracts weight x P_t
+    threads: int = 0  # MuJoCo batch threads (0: all CPUs)
+
+    @classmethod
+    def from_dict(cls, values: dict, source: str = "config") -> EnvConfig:
+        """Build from a plain dict (rsl-rl style configs, YAML); one-line UserError on bad keys or values."""
+        if not isinstance(values, dict):
+            raise UserError(f"{source}: expected a mapping, got {type(values).__name__}")
+        names = {f.name: f for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - set(names))
+        if unknown:
+            raise UserError(f"{source}: unknown environment option {unknown[0]!r}")
+        values = dict(values)
+        if "layout_seeds" in values and isinstance(values["layout_seeds"], list | tuple):
+            values["layout_seeds"] = tuple(values["layout_seeds"])
+        config = cls(**values)
+        config.validate(source)
+        return config
+
+    @classmethod
+    def load(cls, path: str | Path) -> EnvConfig:
+        """Read a YAML file of options."""
+        path = Path(path)
+        try:
+            values = yaml.safe_load(path.read_text()) or {}
+        except OSError as exc:
+            raise UserError(f"cannot read environment config {path}: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            raise UserError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
+        return cls.from_dict(values, str(path))
+
+    def replace(self, **changes) -> EnvConfig:
+        """A validated copy with some options changed."""
+        config = dataclasses.replace(self, **changes)
+        config.validate()
+        return config
+
+    def validate(self, source: str = "config") -> None:
+        """One-line UserError unless every option is usable."""
+
+        def number(name: str, positive: bool = True, allow_zero: bool = False) -> None:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+                raise UserError(f"{source}: {name} must be a finite number, got {value!r}")
+            if positive and (value < 0 or (value == 0 and not allow_zero)):
+                raise UserError(f"{source}: {name} must be {'>= 0' if allow_zero else 'positive'}, got {value!r}")
+
+        for name in ("control_hz", "min_route_m", "goal_tolerance_m", "timeout_speed_fraction", "lookahead_m"):
+            number(name)
+        for name in ("timeout_base_s", "spawn_keepout_m", "near_miss_reward_weight"):
+            number(name, allow_zero=True)
+        if not self.layout_seeds or not all(
+            isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in self.layout_seeds
+        ):
+            raise UserError(
+                f"{source}: layout_seeds must be non-empty non-negative integers, got {self.layout_seeds!r}"
+            )
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise UserError(f"{source}: seed must be a non-negative integer, got {self.seed!r}")
+        for name in ("people", "agvs", "debris"):
+            value = getattr(self, name)
+            if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < 0):
+                raise UserError(f"{source}: {name} must be a non-negative integer, got {value!r}")
+        if not isinstance(self.threads, int) or self.threads < 0:
+            raise UserError(f"{source}: threads must be a non-negative integer, got {self.threads!r}")
+        unknown = sorted(set(self.reward_weights) - set(DEFAULT_REWARD_WEIGHTS))
+        if unknown:
+            raise UserError(f"{source}: unknown reward term {unknown[0]!r}; terms: {', '.join(DEFAULT_REWARD_WEIGHTS)}")
+        for name, weight in self.reward_weights.items():
+            if isinstance(weight, bool) or not isinstance(weight, int | float) or not math.isfinite(weight):
+                raise UserError(f"{source}: reward weight {name} must be a finite number, got {weight!r}")

@@ -1,0 +1,734 @@
+"""Near-miss detection and quantification from a 2D lidar (paper section 3.1), vectorized over robots.
+
+A near-miss is judged by clearance, the distance from the robot's rectangular footprint to the
+obstacle surface (not centre distance), against a Minimum Safe Distance (MSD) that grows with the
+robot's speed and with the obstacle's own closing speed, and against a time-to-collision (TTC)
+limit. Inside that envelope the penalty is ``alpha * exp(-beta * clearance)``.
+
+The obstacle's closing speed comes from the scans alone, by differencing the most imminent cluster
+of points between consecutive scans after taking out the robot's own motion. So an obstacle that
+walks toward the robot gets a larger MSD (a penalty at a clearance where a rack gets none), and the
+module runs the same on simulated scans and on logs recorded on a real robot (``analyze_log``).
+
+Two consumers:
+
+- ``NearMissMonitor``: the lidar-side estimate, every control step, for the reward.
+- ``NearMissEvents``: the near-miss event counter for metrics, from ground-truth clearance.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import yaml
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.robot import RobotSpec
+
+PRESET_DIR = Path(__file__).parent / "presets" / "nearmiss"
+PRESET_NAMES: tuple[str, ...] = tuple(sorted(path.stem for path in PRESET_DIR.glob("*.yaml")))
+
+# A cluster is grown at most this many beams either side of the nearest beam: enough for a person
+# or a pallet at arm's length, and it bounds the work per step.
+CLUSTER_HALF_WIDTH_BEAMS = 30
+# Points within this much clearance of the nearest one form the obstacle's "closest patch", whose
+# mean is the point tracked between scans (a single nearest beam would slide along flat surfaces).
+PATCH_BAND_M = 0.2
+# The previous scan is searched this far beyond the cluster's beams: a point seen from a robot
+# that moved v dt shifts in angle by up to asin(v dt / range), 30 degrees at 1.5 m/s, 0.1 s, 0.3 m.
+PARALLAX_MARGIN_RAD = math.radians(30.0)
+# Slack added to the matching gate for position noise and the patch changing shape between scans.
+GATE_SLACK_M = 0.2
+# Weights fade to 0 over the outer quarter of the gate disc: a hard edge would cut the two scans'
+# samples of one surface at different places and turn the difference into a velocity.
+GATE_TAPER = 0.25
+# Closing speeds below this are 0: float32 rounding makes a static scene read as about 1e-8 m/s,
+# which would turn into times to collision of years instead of "not closing".
+CLOSING_DEADBAND_MPS = 1.0e-3
+# Stand-in range for invalid beams inside the monitor: far beyond any gate or clearance of interest,
+# finite so that arithmetic on it stays free of NaN and of warnings.
+_FAR_M = 1.0e9
+# Added to the clearance of points left out of a minimum: beyond any clearance, _FAR_M included.
+_BLOCKED_M = 1.0e12
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
+
+
+def _setting(help_text: str, *, positive: bool = False, default: float | None = None) -> Any:
+    """A NearMissConfig field: help text, and whether zero is refused as well as negatives."""
+    metadata = {"help": help_text, "positive": positive}
+    if default is None:
+        return field(metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def _checked_value(name: str, value: object, positive: bool, source: str) -> float:
+    """Return ``value`` as a float, or raise a one-line UserError naming the key and the source."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise UserError(f"{source}: {name} must be a number, got {_one_line(repr(value))}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise UserError(f"{source}: {name} must be finite, got {value!r}")
+    if number < 0.0 or (positive and number == 0.0):
+        raise UserError(f"{source}: {name} must be {'positive' if positive else '>= 0'}, got {value!r}")
+    return number
+
+
+def _one_line(text: str, limit: int = 80) -> str:
+    """Collapse whitespace and shorten, so that a user's odd value cannot break the one-line rule."""
+    text = " ".join(text.split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@dataclass(frozen=True)
+class NearMissConfig:
+    """The operator's near-miss settings. Distances are clearances in metres, times in seconds.
+
+    The robot's deceleration is not here on purpose: it is a property of the robot
+    (``RobotSpec.max_decel_mps2``, read from its MJCF), not an operator's choice.
+    """
+
+    alpha: float = _setting("penalty at zero clearance (reward units)")
+    beta_per_m: float = _setting("decay rate of the penalty with clearance, 1/m")
+    reaction_time_s: float = _setting("t_r: lidar period + control and actuation latency")
+    buffer_m: float = _setting("d_buffer: supplements (ISO 13855 C, ISO/TS 15066 C + Z_d + Z_r)")
+    ttc_limit_s: float = _setting("penalty also active while the time to collision is below this")
+    event_clearance_m: float = _setting("near-miss event: clearance below this", positive=True, default=0.3)
+    event_hysteresis_m: float = _setting("an event zone is left above event_clearance_m + this", default=0.05)
+    cluster_gap_m: float = _setting(
+        "range jump between adjacent beams that separates clusters", positive=True, default=0.3
+    )
+    max_obstacle_speed_mps: float = _setting("fastest obstacle the scan matching follows", default=2.5)
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = _checked_value(f.name, getattr(self, f.name), f.metadata["positive"], "NearMissConfig")
+            object.__setattr__(self, f.name, value)
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, object], source: str = "config") -> NearMissConfig:
+        """Build from a plain mapping (a parsed YAML file); ``source`` names it in error messages.
+
+        Unknown keys are refused rather than ignored: a misspelt ``bufer_m`` would otherwise
+        leave the default in force without a word.
+        """
+        if not isinstance(values, Mapping):
+            raise UserError(f"{source}: expected a mapping of near-miss settings, got {type(values).__name__}")
+        fields_by_name = {f.name: f for f in dataclasses.fields(cls)}
+        unknown = sorted(str(key) for key in values if key not in fields_by_name)
+        if unknown:
+            raise UserError(
+                f"{source}: unknown key {_one_line(unknown[0])!r} (known keys: {', '.join(fields_by_name)})"
+            )
+        missing = [
+            name for name, f in fields_by_name.items() if f.default is dataclasses.MISSING and name not in values
+        ]
+        if missing:
+            raise UserError(f"{source}: missing key{'s' if len(missing) > 1 else ''} {', '.join(missing)}")
+        checked = {
+            str(key): _checked_value(str(key), value, fields_by_name[str(key)].metadata["positive"], source)
+            for key, value in values.items()
+        }
+        return cls(**checked)
+
+    @classmethod
+    def load(cls, name_or_path: str) -> NearMissConfig:
+        """Load a preset by name (see PRESET_NAMES) or a user's YAML file by path.
+
+        A preset name wins over a file of the same name in the working folder; give ``./default``
+        (or any path with a folder or a .yaml suffix) to mean the file.
+        """
+        text = str(name_or_path)
+        if text in PRESET_NAMES:
+            path = PRESET_DIR / f"{text}.yaml"
+        else:
+            path = Path(text)
+            looks_like_path = path.suffix in (".yaml", ".yml") or "/" in text or "\\" in text or path.exists()
+            if not looks_like_path:
+                raise UserError(
+                    f"unknown near-miss preset {_one_line(text)!r}; "
+                    f"choose one of {', '.join(PRESET_NAMES)} or give a path to a YAML file"
+                )
+        try:
+            content = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise UserError(f"cannot read near-miss config {path}: {exc.strerror or exc}") from None
+        except UnicodeDecodeError:
+            raise UserError(f"near-miss config {path} is not UTF-8 text") from None
+        try:
+            data = yaml.safe_load(content)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            problem = getattr(exc, "problem", None) or type(exc).__name__
+            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+            raise UserError(f"near-miss config {path} is not valid YAML: {_one_line(str(problem))}{where}") from None
+        if data is None:
+            raise UserError(f"near-miss config {path} is empty")
+        return cls.from_dict(data, source=str(path))
+
+
+# ----- formulas ---------------------------------------------------------------------------------
+
+
+def minimum_safe_distance_m(
+    speed_mps: npt.ArrayLike,
+    obstacle_closing_speed_mps: npt.ArrayLike,
+    decel_mps2: float,
+    cfg: NearMissConfig,
+) -> FloatArray:
+    """Clearance the robot needs to stop short of the obstacle: the near-miss envelope.
+
+    ``MSD = v t_r + v^2 / (2 a_dec) + v_o (t_r + v / a_dec) + d_buffer``, term by term:
+
+    - ``v t_r``: the robot's travel during its reaction time (ISO/TS 15066 speed and separation
+      monitoring, ``S_r = v_r T_r``).
+    - ``v^2 / (2 a_dec)``: the braking distance (ISO 3691-4 stopping distance ``S_A``).
+    - ``v_o (t_r + v / a_dec)``: the obstacle's travel while the robot reacts and stops
+      (ISO/TS 15066 ``S_h = v_h (T_r + T_s)`` with stopping time ``T_s = v / a_dec``; ISO 13855's
+      ``K T`` is the same idea for a walking person).
+    - ``d_buffer``: the supplements (ISO 13855 ``C``, ISO/TS 15066 ``C + Z_d + Z_r``, the safety
+      scanner's tolerance zones).
+
+    Reversing speeds count as 0 (the forward envelope is what the formula sizes) and so do
+    obstacles moving away: they never shrink the envelope below that of a rack.
+    """
+    if not decel_mps2 > 0.0:
+        raise ValueError(f"decel_mps2 must be positive, got {decel_mps2!r}")
+    v = np.maximum(np.asarray(speed_mps, dtype=float), 0.0)
+    v_o = np.maximum(np.asarray(obstacle_closing_speed_mps, dtype=float), 0.0)
+    t_r = cfg.reaction_time_s
+    return v * t_r + v * v / (2.0 * decel_mps2) + v_o * (t_r + v / decel_mps2) + cfg.buffer_m
+
+
+def time_to_collision_s(clearance_m: npt.ArrayLike, closing_speed_mps: npt.ArrayLike) -> FloatArray:
+    """``clearance / closing_speed`` while the clearance shrinks; +inf when it holds or grows."""
+    clearance = np.asarray(clearance_m, dtype=float)
+    closing = np.asarray(closing_speed_mps, dtype=float)
+    shape = np.broadcast_shapes(clearance.shape, closing.shape)
+    out = np.full(shape, np.inf)
+    np.divide(clearance, closing, out=out, where=closing > 0.0)
+    return out
+
+
+def near_miss_penalty(
+    clearance_m: npt.ArrayLike, msd_m: npt.ArrayLike, ttc_s: npt.ArrayLike, cfg: NearMissConfig
+) -> FloatArray:
+    """``alpha exp(-beta d)`` inside the envelope (``d < MSD`` or ``TTC < ttc_limit_s``), else 0.
+
+    The exponential steepens as the clearance goes to zero (paper eq. P(d)), so states just before a
+    contact get the strongest signal. The clearance is clamped at 0, so the penalty never exceeds
+    alpha; no obstacle in view (infinite clearance) gives 0.
+    """
+    d = np.asarray(clearance_m, dtype=float)
+    inside_msd = d < np.asarray(msd_m, dtype=float)
+    ttc_short = np.asarray(ttc_s, dtype=float) < cfg.ttc_limit_s
+    active = (inside_msd | ttc_short) & np.isfinite(d)
+    with np.errstate(invalid="ignore"):
+        value = cfg.alpha * np.exp(-cfg.beta_per_m * np.maximum(d, 0.0))
+    return np.where(active, value, 0.0)
+
+
+# ----- geometry ---------------------------------------------------------------------------------
+
+
+def _valid_ranges(ranges_m: FloatArray, range_min_m: float, range_max_m: float) -> BoolArray:
+    """Beams that saw something: finite, > 0 (MuJoCo's -1 is no return), within the lidar's range."""
+    # NaN fails every comparison and +inf fails the upper bound, so no isfinite pass is needed.
+    return (ranges_m > 0.0) & (ranges_m >= range_min_m) & (ranges_m <= range_max_m)
+
+
+def scan_points(
+    ranges_m: npt.ArrayLike,
+    beam_angles_rad: npt.ArrayLike,
+    lidar_xy_m: npt.ArrayLike,
+    range_min_m: float,
+    range_max_m: float,
+) -> tuple[FloatArray, BoolArray]:
+    """Turn (N, B) ranges into (N, B, 2) points in the robot frame and an (N, B) valid mask.
+
+    Invalid beams (non-finite, <= 0, below range_min or above range_max) are not obstacles (ROS
+    LaserScan convention); their points are NaN so that nobody uses them by accident.
+    """
+    ranges = np.asarray(ranges_m, dtype=float)
+    angles = np.asarray(beam_angles_rad, dtype=float)
+    lidar_xy = np.asarray(lidar_xy_m, dtype=float)
+    valid = _valid_ranges(ranges, range_min_m, range_max_m)
+    r = np.where(valid, ranges, np.nan)
+    points = np.stack([lidar_xy[0] + r * np.cos(angles), lidar_xy[1] + r * np.sin(angles)], axis=-1)
+    return points, valid
+
+
+def _clearance_xy(x: FloatArray, y: FloatArray, half_x_m: float, half_y_m: float) -> FloatArray:
+    """Distance from the axis-aligned footprint rectangle to the points (x, y); 0 inside."""
+    dx = np.maximum(np.abs(x) - half_x_m, 0.0)
+    dy = np.maximum(np.abs(y) - half_y_m, 0.0)
+    # Not np.hypot: its overflow guard makes it many times slower, and squares of lidar-scale
+    # distances are nowhere near overflow.
+    return np.sqrt(dx * dx + dy * dy)
+
+
+def footprint_clearance_m(points_xy: npt.ArrayLike, half_extents_m: npt.ArrayLike) -> FloatArray:
+    """Distance from the footprint rectangle (centred at the origin, robot axes) to (..., 2) points.
+
+    0 for points inside. Surface to surface, as CrowdNav measures it: the clearance a safety
+    engineer means by "distance".
+    """
+    points = np.asarray(points_xy, dtype=float)
+    half = np.asarray(half_extents_m, dtype=float)
+    return _clearance_xy(points[..., 0], points[..., 1], float(half[0]), float(half[1]))
+
+
+def _surface_spacing(x: np.ndarray, y: np.ndarray, cap_m: float | np.floating) -> np.ndarray:
+    """Length of surface each point of a window of adjacent beams stands for.
+
+    That is the smaller of the gaps to its two neighbours, capped at ``cap_m`` (the smaller, so that
+    the last point of an object, next to a jump to the background, is not weighted by the jump).
+
+    Weighting a patch mean by it turns a mean over beams into a mean over surface. Beams fan out
+    from the lidar, so they sample a wall densely abeam and sparsely ahead; once the robot moves,
+    the two scans' samples are dense in different places, and an unweighted mean of a static wall
+    would drift along it, reading as a phantom tangential speed.
+    """
+    dx = np.diff(x, axis=1)
+    dy = np.diff(y, axis=1)
+    dx *= dx
+    dy *= dy
+    dx += dy
+    gap = np.sqrt(dx, out=dx)
+    np.minimum(gap, cap_m, out=gap)
+    spacing = np.empty_like(x)
+    spacing[:, 0] = gap[:, 0]
+    spacing[:, -1] = gap[:, -1]
+    np.minimum(gap[:, :-1], gap[:, 1:], out=spacing[:, 1:-1])
+    return spacing
+
+
+# ----- lidar-side monitor -----------------------------------------------------------------------
+
+
+@dataclass
+class NearMissState:
+    """What the monitor saw this step, one entry per robot (arrays of length N).
+
+    Velocities are in the current robot frame; obstacle_velocity_mps is the obstacle's own motion
+    over the ground (the robot's motion taken out), shape (N, 2).
+    """
+
+    clearance_m: FloatArray
+    nearest_beam: IntArray
+    closing_speed_mps: FloatArray
+    obstacle_velocity_mps: FloatArray
+    obstacle_closing_speed_mps: FloatArray
+    ttc_s: FloatArray
+    msd_m: FloatArray
+    penalty: FloatArray
+    in_danger: BoolArray
+
+
+class NearMissMonitor:
+    """Near-miss penalty from lidar scans for N robots, with obstacle speeds from scan differencing.
+
+    Call ``update`` once per new scan with ``dt_s`` the time between scans. If the control loop
+    runs faster than the lidar, call it only when a fresh scan arrives: a held (repeated) scan reads
+    as every obstacle standing still for a step and then jumping.
+
+    How the obstacle's velocity is estimated, per robot (all robots at once, no Python loops):
+
+    1. The most imminent point ``p*`` is the valid beam of least footprint clearance.
+    2. Its cluster is the run of adjacent beams around it (wrapping 359 -> 0 on a full-circle
+       scanner) whose ranges differ by less than ``cluster_gap_m``, capped at
+       ``CLUSTER_HALF_WIDTH_BEAMS`` either side. The tracked point is a weighted mean of the
+       cluster's closest patch. Weights: (a) fall linearly from 1 at the least clearance to 0 at
+       ``PATCH_BAND_M`` above it; (b) fade to 0 at the gate radius
+       ``R = (max_obstacle_speed_mps + |v|) dt + GATE_SLACK_M`` around ``p*``; (c) are scaled by
+       the length of surface each beam stands for (see ``_surface_spacing``). Soft edges keep the
+       mean continuous as beams enter or leave the patch, which matters once it is differentiated.
+    3. The previous scan's points are moved into the current robot frame by the ego-motion
+       integrated from (speed, yaw rate, dt): rotation ``w dt``, translation ``v dt`` along the
+       mid-step heading. Static surfaces then land where they are seen now.
+    4. The same obstacle one scan ago: previous points in the same cone of beam directions around
+       ``p*`` as the cluster and in the gate disc, with the same weights (clearance measured from
+       the current footprint). A second pass moves the disc by the displacement the first pass
+       found, so that the disc cuts the moving obstacle at the same place in both scans (one
+       pass reads a 2.5 m/s obstacle about 4% slow). A static surface is cut identically in
+       both scans, so walls longer than the cone or the disc come out still.
+    5. velocity = (tracked - matched) / dt, in the current robot frame. The obstacle's closing
+       speed is its component toward the robot, ``v_o = max(0, -velocity . u)``, with ``u`` the
+       unit vector from the nearest footprint point toward the tracked point. The closest point of
+       a wall the robot drives along slides along the wall, which moves the patch sideways, not
+       along ``u``, so walls and racks come out with ``v_o`` about 0.
+
+    The closing speed for TTC adds the robot's own velocity at that footprint point ``q`` along
+    ``u``, ``(v - w q_y, w q_x)``, when it closes, so a corner swinging toward a rack while the
+    robot turns in place counts too. No previous scan, or nothing in the gate, gives an obstacle
+    velocity of 0.
+
+    Limits: one-scan differences carry the beams' sampling noise, a fraction of the beam spacing
+    (range x angle increment: about 1.5 cm at 1 m, 5 cm at 3 m), so v_o on a small obstacle at 3 m
+    can be off by 10-20% on a single step (a few % close up, where it matters). Only the nearest
+    cluster is tracked: a fast obstacle behind a nearer rack is not seen as the threat. The
+    obstacle speed is followed up to ``max_obstacle_speed_mps``.
+
+    Scan geometry is computed in float32 (micrometre steps at 12 m, and half the memory traffic of
+    float64 in a step that runs every control period); results are float64.
+    """
+
+    def __init__(self, cfg: NearMissConfig, robot: RobotSpec, num_envs: int, dt_s: float) -> None:
+        if int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive whole number, got {num_envs!r}")
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise UserError(f"near-miss monitor: dt_s must be positive and finite, got {dt_s!r}")
+        self.cfg = cfg
+        self.robot = robot
+        self.num_envs = int(num_envs)
+        self.dt_s = float(dt_s)
+        self.num_beams = int(robot.lidar_beams)
+        angles = robot.beam_angles_rad()
+        self._cos = np.cos(angles).astype(np.float32)
+        self._sin = np.sin(angles).astype(np.float32)
+        self._lidar_x_m = float(robot.lidar_x_m)
+        self._half_x_m, self._half_y_m = (float(h) for h in robot.footprint_half_extents_m)
+        increment = abs(robot.lidar_angle_increment_rad)
+        # Beam B-1 neighbours beam 0 only when the scan closes the circle.
+        self._wraps = self.num_beams * increment >= 2.0 * math.pi - 0.5 * increment
+        half_width = min(CLUSTER_HALF_WIDTH_BEAMS, (self.num_beams - 1) // 2)
+        self._half_width = half_width
+        self._offsets = np.arange(-half_width, half_width + 1)
+        self._row_base = (np.arange(self.num_envs) * self.num_beams)[:, None]
+        # The cone the cluster window spans, half a beam wider for the previous scan's points.
+        self._cone_cos = math.cos(min(math.pi, (half_width + 0.5) * increment))
+        self._increment_rad = float(robot.lidar_angle_increment_rad)
+        prev_half_width = min(half_width + math.ceil(PARALLAX_MARGIN_RAD / increment), (self.num_beams - 1) // 2)
+        self._prev_offsets = np.arange(-prev_half_width, prev_half_width + 1)
+        # Beam index for every window position, wrapped (full circle) or clamped: one gather instead
+        # of an integer modulo per element. Positions run from -(B + margin) to 2B + margin.
+        margin = prev_half_width + 1
+        positions = np.arange(-(self.num_beams + margin), 2 * self.num_beams + margin)
+        if self._wraps:
+            self._beam_table = positions % self.num_beams
+        else:
+            self._beam_table = np.clip(positions, 0, self.num_beams - 1)
+        self._table_zero = self.num_beams + margin
+        self._prev_x = np.full((self.num_envs, self.num_beams), _FAR_M, dtype=np.float32)
+        self._prev_y = np.full((self.num_envs, self.num_beams), _FAR_M, dtype=np.float32)
+        self._has_prev = np.zeros(self.num_envs, dtype=bool)
+
+    def reset(self, ids: npt.ArrayLike | None = None) -> None:
+        """Forget the previous scans of these robots (all when ``ids`` is None).
+
+        After a reset the robot is elsewhere, and differencing across it would invent a fast obstacle.
+        """
+        index = slice(None) if ids is None else np.asarray(ids)
+        self._has_prev[index] = False
+
+    def _vector(self, values: npt.ArrayLike, name: str) -> FloatArray:
+        array = np.asarray(values, dtype=float)
+        if array.shape != (self.num_envs,):
+            raise ValueError(f"{name} must have shape ({self.num_envs},), got {array.shape}")
+        return array
+
+    def _clearance_sq(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Squared footprint clearance, with in-place steps: temporaries cost more than arithmetic."""
+        dx = np.abs(x)
+        dx -= self._half_x_m
+        np.maximum(dx, 0.0, out=dx)
+        dy = np.abs(y)
+        dy -= self._half_y_m
+        np.maximum(dy, 0.0, out=dy)
+        dx *= dx
+        dy *= dy
+        dx += dy
+        return dx
+
+    @staticmethod
+    def _match(
+        qx: np.ndarray,
+        qy: np.ndarray,
+        q_clear: np.ndarray,
+        q_spacing: np.ndarray,
+        in_cone: np.ndarray,
+        centre_x: FloatArray,
+        centre_y: FloatArray,
+        gate32: np.ndarray,
+    ) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """Closest patch of the previous points in the cone and the gate disc around a centre.
+
+        Returns its surface- and disc-weighted mean, and whether any point was selected at all.
+        """
+        disc = qx - centre_x.astype(np.float32)[:, None]
+        dy = qy - centre_y.astype(np.float32)[:, None]
+        disc *= disc
+        dy *= dy
+        disc += dy
+        np.sqrt(disc, out=disc)
+        disc -= gate32
+        disc *= -1.0 / (GATE_TAPER * gate32)
+        np.clip(disc, np.float32(0.0), np.float32(1.0), out=disc)
+        selected = disc > 0.0
+        selected &= in_cone
+        # Least clearance over the selected points (a ufunc reduce with where= is several times slower).
+        blocked = ~selected
+        clear_min = (q_clear + blocked * np.float32(_BLOCKED_M)).min(axis=1)
+        found = clear_min < 0.5 * _BLOCKED_M
+        # 1 - (clear - min) / band, as a fused multiply-add on a fresh array.
+        weight = q_clear * np.float32(-1.0 / PATCH_BAND_M)
+        weight += (np.float32(1.0) + np.where(found, clear_min, np.float32(0.0)) / np.float32(PATCH_BAND_M))[:, None]
+        np.maximum(weight, np.float32(0.0), out=weight)
+        weight *= q_spacing
+        weight *= disc  # 0 outside the disc
+        weight[blocked] = 0.0
+        weight_sum = np.maximum(weight.sum(axis=1).astype(float), 1e-12)
+        match_x = np.einsum("ij,ij->i", weight, qx).astype(float) / weight_sum
+        match_y = np.einsum("ij,ij->i", weight, qy).astype(float) / weight_sum
+        return match_x, match_y, found
+
+    def update(self, ranges_m: npt.ArrayLike, speed_mps: npt.ArrayLike, yaw_rate_radps: npt.ArrayLike) -> NearMissState:
+        """Process one scan per robot: (N, B) ranges, (N,) forward speed and (N,) yaw rate.
+
+        The speed and yaw rate are taken as the robot's motion since the previous scan.
+        """
+        ranges = np.asarray(ranges_m)
+        if ranges.shape != (self.num_envs, self.num_beams):
+            raise ValueError(f"ranges_m must have shape ({self.num_envs}, {self.num_beams}), got {ranges.shape}")
+        v = self._vector(speed_mps, "speed_mps")
+        w = self._vector(yaw_rate_radps, "yaw_rate_radps")
+        cfg, dt, n = self.cfg, self.dt_s, self.num_envs
+        hx, hy = self._half_x_m, self._half_y_m
+        band = PATCH_BAND_M
+
+        # (1) points and clearance; invalid beams sit far away instead of NaN.
+        valid = _valid_ranges(ranges, self.robot.lidar_range_min_m, self.robot.lidar_range_max_m)
+        r = ranges.astype(np.float32)  # a copy: invalid beams are overwritten below
+        np.putmask(r, ~valid, np.float32(_FAR_M))
+        x = r * self._cos
+        if self._lidar_x_m != 0.0:
+            x += np.float32(self._lidar_x_m)
+        y = r * self._sin
+        nearest = np.argmin(self._clearance_sq(x, y), axis=1)
+
+        # (2) the cluster around the nearest beam, within the gate, and its closest patch.
+        idx = nearest[:, None] + self._offsets
+        outside = None if self._wraps else (idx < 0) | (idx >= self.num_beams)
+        flat = self._beam_table[idx + self._table_zero] + self._row_base
+        win_r = np.take(r, flat).astype(float)
+        if outside is not None:
+            win_r[outside] = _FAR_M
+        win_x = np.take(x, flat).astype(float)
+        win_y = np.take(y, flat).astype(float)
+        h = self._half_width
+        star_x, star_y = win_x[:, h], win_y[:, h]
+        clear_min = _clearance_xy(star_x, star_y, hx, hy)
+        seen = win_r[:, h] < 0.5 * _FAR_M
+        gate_m = (cfg.max_obstacle_speed_mps + np.abs(v)) * dt + GATE_SLACK_M
+        link = np.abs(np.diff(win_r, axis=1)) < cfg.cluster_gap_m
+        after = np.logical_and.accumulate(link[:, h:], axis=1)
+        before = np.logical_and.accumulate(link[:, :h][:, ::-1], axis=1)[:, ::-1]
+        in_cluster = np.concatenate([before, np.ones((n, 1), dtype=bool), after], axis=1)
+        weight = np.maximum(1.0 - (_clearance_xy(win_x, win_y, hx, hy) - clear_min[:, None]) / band, 0.0)
+        weight *= in_cluster
+        win_dist = np.sqrt((win_x - star_x[:, None]) ** 2 + (win_y - star_y[:, None]) ** 2)
+        weight *= np.clip((gate_m[:, None] - win_dist) / (GATE_TAPER * gate_m[:, None]), 0.0, 1.0)
+        weight *= _surface_spacing(win_x, win_y, cfg.cluster_gap_m)
+        weight_sum = np.maximum(weight.sum(axis=1), 1e-12)
+        rep_x = np.einsum("ij,ij->i", weight, win_x) / weight_sum
+        rep_y = np.einsum("ij,ij->i", weight, win_y) / weight_sum
+
+        # (3) previous points in the current robot frame, from a window of beams around where
+        # p*'s direction was one scan ago (the yaw turns beam indices; parallax is the margin).
+        dtheta = w * dt
+        shift = np.rint(dtheta / self._increment_rad).astype(np.int64)
+        if self._wraps:
+            shift %= self.num_beams
+        else:
+            np.clip(shift, -self.num_beams, self.num_beams, out=shift)
+        pidx = (nearest + shift)[:, None] + self._prev_offsets
+        p_outside = None if self._wraps else (pidx < 0) | (pidx >= self.num_beams)
+        pflat = self._beam_table[pidx + self._table_zero] + self._row_base
+        px = np.take(self._prev_x, pflat)
+        py = np.take(self._prev_y, pflat)
+        if p_outside is not None:
+            px[p_outside] = _FAR_M
+        cos_d = np.cos(dtheta).astype(np.float32)[:, None]
+        sin_d = np.sin(dtheta).astype(np.float32)[:, None]
+        step_m = v * dt
+        px -= (step_m * np.cos(0.5 * dtheta)).astype(np.float32)[:, None]
+        py -= (step_m * np.sin(0.5 * dtheta)).astype(np.float32)[:, None]
+        qx = cos_d * px
+        qx += sin_d * py
+        qy = cos_d * py
+        qy -= sin_d * px
+
+        # (4) the same obstacle one scan ago: previous points in the cone and gate disc around p*,
+        # then once more with the disc moved by the displacement found, so that the disc cuts the
+        # obstacle at the same place in both scans.
+        ray_x = (star_x - self._lidar_x_m).astype(np.float32)
+        ray_y = star_y.astype(np.float32)
+        ray_norm = np.maximum(np.hypot(ray_x, ray_y), np.float32(1e-6))
+        lx = qx - np.float32(self._lidar_x_m) if self._lidar_x_m != 0.0 else qx
+        dot = lx * (ray_x / ray_norm)[:, None]
+        dot += qy * (ray_y / ray_norm)[:, None]
+        dist = lx * lx
+        dist += qy * qy
+        np.sqrt(dist, out=dist)
+        dist *= np.float32(self._cone_cos)
+        in_cone = dot >= dist
+        q_clear = np.sqrt(self._clearance_sq(qx, qy))
+        q_spacing = _surface_spacing(qx, qy, np.float32(cfg.cluster_gap_m))
+        gate32 = gate_m.astype(np.float32)[:, None]
+        match_x, match_y, found = self._match(qx, qy, q_clear, q_spacing, in_cone, star_x, star_y, gate32)
+        matched = seen & self._has_prev & found
+        shift_x = np.where(matched, rep_x - match_x, 0.0)
+        shift_y = np.where(matched, rep_y - match_y, 0.0)
+        match_x, match_y, found = self._match(
+            qx, qy, q_clear, q_spacing, in_cone, star_x - shift_x, star_y - shift_y, gate32
+        )
+        matched &= found
+
+        # (5) obstacle velocity, its radial part, and the robot's own closing speed.
+        vel_x = np.where(matched, (rep_x - match_x) / dt, 0.0)
+        vel_y = np.where(matched, (rep_y - match_y) / dt, 0.0)
+        foot_x = np.clip(rep_x, -hx, hx)
+        foot_y = np.clip(rep_y, -hy, hy)
+        ux, uy = rep_x - foot_x, rep_y - foot_y
+        # A tracked point inside the footprint: take the direction from the robot's centre instead.
+        inner = np.hypot(ux, uy) < 1e-9
+        ux = np.where(inner, rep_x, ux)
+        uy = np.where(inner, rep_y, uy)
+        norm = np.hypot(ux, uy)
+        ux = np.where(norm > 1e-12, ux / np.maximum(norm, 1e-12), 1.0)
+        uy = np.where(norm > 1e-12, uy / np.maximum(norm, 1e-12), 0.0)
+        obstacle_closing = -(vel_x * ux + vel_y * uy)
+        obstacle_closing[~seen | (obstacle_closing < CLOSING_DEADBAND_MPS)] = 0.0
+        # Each side's part counts only when it closes: the robot driving away from a person who walks
+        # after it is not credited (conservative, and what a safety scanner's field assumes).
+        closing = obstacle_closing + np.maximum((v - w * foot_y) * ux + (w * foot_x) * uy, 0.0)
+        closing[~seen | (closing < CLOSING_DEADBAND_MPS)] = 0.0
+
+        clearance = np.where(seen, clear_min, np.inf)
+        ttc = time_to_collision_s(clearance, closing)
+        msd = minimum_safe_distance_m(v, obstacle_closing, self.robot.max_decel_mps2, cfg)
+        penalty = near_miss_penalty(clearance, msd, ttc, cfg)
+        in_danger = seen & ((clearance < msd) | (ttc < cfg.ttc_limit_s))
+
+        self._prev_x, self._prev_y = x, y  # fresh arrays each step: no copy needed
+        self._has_prev[:] = True
+        return NearMissState(
+            clearance_m=clearance,
+            nearest_beam=np.where(seen, nearest, -1).astype(np.int64),
+            closing_speed_mps=closing,
+            obstacle_velocity_mps=np.stack([vel_x, vel_y], axis=1),
+            obstacle_closing_speed_mps=obstacle_closing,
+            ttc_s=ttc,
+            msd_m=msd,
+            penalty=penalty,
+            in_danger=in_danger,
+        )
+
+
+# ----- event counter (metrics) ------------------------------------------------------------------
+
+
+class NearMissEvents:
+    """Counts near-miss events from ground-truth clearance: once per visit to the near-miss zone.
+
+    A visit starts when the clearance falls below ``event_clearance_m`` and ends only when it rises
+    above ``event_clearance_m + event_hysteresis_m``, so a robot hovering at the threshold counts
+    once, not on every crossing. A visit is an event when it ends without a collision during it, or
+    when the episode is closed (``finish``) while it is still on without one. A visit with a
+    collision is a collision, not a near-miss.
+    """
+
+    def __init__(self, num_envs: int, cfg: NearMissConfig) -> None:
+        self.num_envs = int(num_envs)
+        self.cfg = cfg
+        self.counts = np.zeros(self.num_envs, dtype=np.int64)
+        self.in_zone = np.zeros(self.num_envs, dtype=bool)
+        self._collided_in_visit = np.zeros(self.num_envs, dtype=bool)
+
+    def reset(self, ids: npt.ArrayLike | None = None) -> None:
+        """Start new episodes for these envs (all when None): zero counts, no visit on."""
+        index = slice(None) if ids is None else np.asarray(ids)
+        self.counts[index] = 0
+        self.in_zone[index] = False
+        self._collided_in_visit[index] = False
+
+    def update(self, clearance_m: npt.ArrayLike, collided: npt.ArrayLike) -> IntArray:
+        """Advance one step; return (N,) events completed this step (0 or 1 each)."""
+        clearance = np.asarray(clearance_m, dtype=float)
+        hit = np.asarray(collided, dtype=bool)
+        if clearance.shape != (self.num_envs,) or hit.shape != (self.num_envs,):
+            raise ValueError(f"clearance_m and collided must have shape ({self.num_envs},)")
+        entering = ~self.in_zone & (clearance < self.cfg.event_clearance_m)
+        self._collided_in_visit[entering] = False
+        self.in_zone |= entering
+        self._collided_in_visit |= self.in_zone & hit
+        leaving = self.in_zone & (clearance > self.cfg.event_clearance_m + self.cfg.event_hysteresis_m)
+        events = leaving & ~self._collided_in_visit
+        self.in_zone &= ~leaving
+        self._collided_in_visit &= ~leaving
+        self.counts += events
+        return events.astype(np.int64)
+
+    def finish(self, ids: npt.ArrayLike | None = None) -> IntArray:
+        """Close the episodes of these envs (all when None).
+
+        A visit still on without a collision is an event. Returns (N,) events completed now (0
+        outside ``ids``), aligned like update's. Counts stay until ``reset``; a second finish adds
+        nothing.
+        """
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[slice(None) if ids is None else np.asarray(ids)] = True
+        events = mask & self.in_zone & ~self._collided_in_visit
+        self.counts += events
+        self.in_zone &= ~mask
+        self._collided_in_visit &= ~mask
+        return events.astype(np.int64)
+
+
+# ----- offline analysis -------------------------------------------------------------------------
+
+
+def analyze_log(
+    ranges_m: npt.ArrayLike,
+    speed_mps: npt.ArrayLike,
+    yaw_rate_radps: npt.ArrayLike,
+    dt_s: float,
+    robot: RobotSpec,
+    cfg: NearMissConfig,
+) -> dict[str, np.ndarray]:
+    """Run the monitor over a recorded log (one robot), e.g. from a real robot's bag.
+
+    Inputs: (T, B) ranges with B the robot's beam count, (T,) forward speed and yaw rate (odometry),
+    and the scan period dt_s. Returns per-step (T,) arrays: clearance_m, closing_speed_mps,
+    obstacle_closing_speed_mps, ttc_s, msd_m, penalty, and in_danger (bool). A log of the wrong
+    shape is the user's input, so it is refused with a UserError.
+    """
+    ranges = np.asarray(ranges_m, dtype=float)
+    speed = np.asarray(speed_mps, dtype=float)
+    yaw_rate = np.asarray(yaw_rate_radps, dtype=float)
+    if ranges.ndim != 2 or ranges.shape[1] != robot.lidar_beams:
+        raise UserError(f"log ranges must have shape (T, {robot.lidar_beams}), got {ranges.shape}")
+    steps = ranges.shape[0]
+    for name, array in (("speed_mps", speed), ("yaw_rate_radps", yaw_rate)):
+        if array.shape != (steps,):
+            raise UserError(f"log {name} must have shape ({steps},) to match the ranges, got {array.shape}")
+        if not np.all(np.isfinite(array)):
+            raise UserError(f"log {name} holds non-finite values")
+    monitor = NearMissMonitor(cfg, robot, num_envs=1, dt_s=dt_s)
+    keys = ("clearance_m", "closing_speed_mps", "obstacle_closing_speed_mps", "ttc_s", "msd_m", "penalty")
+    out: dict[str, np.ndarray] = {key: np.empty(steps) for key in keys}
+    out["in_danger"] = np.zeros(steps, dtype=bool)
+    for t in range(steps):
+        state = monitor.update(ranges[t : t + 1], speed[t : t + 1], yaw_rate[t : t + 1])
+        for key in (*keys, "in_danger"):
+            out[key][t] = getattr(state, key)[0]
+    return out

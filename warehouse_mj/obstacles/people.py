@@ -1,0 +1,380 @@
+"""People: non-cooperative walkers on random walks through the free floor, vectorized over envs.
+
+A person is a disc of ``radius_m`` moving kinematically: at a speed drawn once per episode,
+along a heading that diffuses (the random walk), now and then pausing. People do not react
+to the robot (the paper's non-cooperative humans); they only avoid fixed obstacles and each
+other:
+
+* Look ahead ``lookahead_m`` along the heading on the static clearance field. Where that point
+  is closer than ``radius_m + clearance_margin_m`` to an obstacle, turn (at most
+  ``max_turn_rate_radps``) toward the gradient of the signed distance field there, i.e. away
+  from the obstacle ahead. The field and its gradient's direction are computed once per layout on
+  the layout grid (5 cm cells); inside obstacles the distance is negative, so the gradient
+  points out of a rack even when the lookahead point is inside it.
+* Never accept a move to a cell with clearance < ``radius_m + clearance_margin_m`` (the margin
+  covers the grid's rasterisation), out of the floor, or one that brings two people closer than
+  ``2 radius_m + separation_m`` while already that close: such a person stays put this step and
+  turns, away from the nearest obstacle plus a random angle.
+
+Debris placed at reset (``reset(..., debris=...)``) counts as an obstacle too, checked exactly
+against its rotated footprints (it changes every episode, so it is not in the precomputed field).
+People and AGVs ignore each other: neither simulation sees the other (left to the environment
+if it is ever wanted).
+
+Every per-step random draw comes from a BatchRNG (two calls per step), every per-episode draw
+from the environment's own generator, so an environment's people move identically whatever
+the batch it runs in.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import cv2
+import numpy as np
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.obstacles.density import check_positive, check_range
+from warehouse_mj.rng import BatchRNG
+
+if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
+    from warehouse_mj.layout.grid import OccupancyGrid
+    from warehouse_mj.layout.types import Layout
+    from warehouse_mj.obstacles.debris import Debris
+
+_SPAWN_TRIES = 400  # random draws per person before a reset gives up
+_NO_BOX_XY = 1.0e6  # where unused debris slots sit: far from every floor
+
+
+@dataclass(frozen=True)
+class PeopleConfig:
+    """Size and gait of the simulated people. The environment builds their MuJoCo bodies from it."""
+
+    radius_m: float = 0.22  # shoulder half-width: the disc the person occupies
+    height_m: float = 1.7
+    speed_range_mps: tuple[float, float] = (0.5, 1.4)  # walking speed, drawn per person per episode
+    pause_rate_per_s: float = 0.05  # chance per second that a walking person stops (every 20 s on average)
+    pause_duration_s: tuple[float, float] = (1.0, 4.0)  # how long a pause lasts (uniform)
+    # Heading diffusion: the heading's random change over t seconds has standard deviation
+    # turn_noise_radps * sqrt(t) (so that the walk does not depend on the control period).
+    turn_noise_radps: float = 0.6
+    max_turn_rate_radps: float = 2.5  # steering away from an obstacle ahead
+    lookahead_m: float = 1.0
+    clearance_margin_m: float = 0.1  # kept beyond radius_m from racks and walls
+    separation_m: float = 0.1  # kept between two people's discs
+
+    def validate(self) -> None:
+        """Raise UserError, with a one-line reason, unless every field is usable."""
+        owner = "PeopleConfig"
+        for name in ("radius_m", "height_m", "max_turn_rate_radps", "lookahead_m"):
+            check_positive(owner, name, getattr(self, name))
+        for name in ("pause_rate_per_s", "turn_noise_radps", "clearance_margin_m", "separation_m"):
+            check_positive(owner, name, getattr(self, name), allow_zero=True)
+        check_range(owner, "speed_range_mps", self.speed_range_mps)
+        check_range(owner, "pause_duration_s", self.pause_duration_s)
+
+
+def _signed_distance(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distance (m, negative inside obstacles) and its gradient's direction (rad) per cell, flattened."""
+    occupied = grid.occupied
+    inside = cv2.distanceTransform(occupied.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    sdf = grid.clearance_m - inside.astype(np.float64) * grid.resolution_m
+    # Rows are y, columns x (grid.py): np.gradient returns d/drow then d/dcol.
+    grad_y, grad_x = np.gradient(sdf)
+    # Where the field is flat (deep in the open, or on a ridge) the angle is 0: arbitrary but harmless,
+    # since people only steer by it next to an obstacle.
+    return sdf.ravel(), np.arctan2(grad_y, grad_x).ravel()
+
+
+def _box_distance(
+    points: np.ndarray, center: np.ndarray, cos_yaw: np.ndarray, sin_yaw: np.ndarray, half: np.ndarray
+) -> np.ndarray:
+    """Signed distance (m) from points (N, P, 2) to rotated boxes (N, D, ...): (N, P, D)."""
+    dx = points[:, :, None, 0] - center[:, None, :, 0]
+    dy = points[:, :, None, 1] - center[:, None, :, 1]
+    c, s = cos_yaw[:, None, :], sin_yaw[:, None, :]
+    qx = np.abs(c * dx + s * dy) - half[:, None, :, 0]
+    qy = np.abs(-s * dx + c * dy) - half[:, None, :, 1]
+    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+    return outside + np.minimum(np.maximum(qx, qy), 0.0)
+
+
+def _wrap(angle_rad: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return (angle_rad + np.pi) % (2.0 * np.pi) - np.pi
+
+
+class PeopleSim:
+    """People of ``num_envs`` environments on one layout, ``num_people`` per environment.
+
+    State, all (num_envs, num_people, ...): ``xy`` and ``previous_xy`` (m), ``heading_rad``,
+    ``velocity_xy`` (m/s, the last step's displacement over dt), ``speed_mps`` (the last step's,
+    0 when paused or blocked), ``walk_speed_mps`` (per episode), ``paused``.
+    """
+
+    def __init__(
+        self, layout: Layout, num_envs: int, num_people: int, cfg: PeopleConfig | None = None, dt_s: float = 0.1
+    ) -> None:
+        cfg = cfg or PeopleConfig()
+        cfg.validate()
+        check_positive("PeopleSim", "dt_s", dt_s)
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if isinstance(num_people, bool) or not isinstance(num_people, int | np.integer) or num_people < 0:
+            raise UserError(f"num_people must be a non-negative integer, got {num_people!r}")
+        self.layout = layout
+        self.cfg = cfg
+        self.dt_s = float(dt_s)
+        self.num_envs = int(num_envs)
+        self.num_people = int(num_people)
+
+        grid = layout.grid
+        self._origin = np.asarray(grid.origin_m, dtype=np.float64)
+        self._inv_res = 1.0 / grid.resolution_m
+        self._rows, self._cols = grid.shape
+        self._sdf, self._away_rad = _signed_distance(grid)
+        self.min_clearance_m = cfg.radius_m + cfg.clearance_margin_m
+        self.min_separation_m = 2.0 * cfg.radius_m + cfg.separation_m
+        xmin, ymin, xmax, ymax = layout.bounds_m
+        self._lo = np.array([xmin, ymin]) + cfg.radius_m
+        self._hi = np.array([xmax, ymax]) - cfg.radius_m
+        # Cells where a person may stand, for uniform spawning over the free floor.
+        self._spawn_cells = np.flatnonzero(self._sdf > self.min_clearance_m)
+        if num_people and self._spawn_cells.size == 0:
+            raise UserError(f"layout {layout.name} has no floor with {self.min_clearance_m:.2f} m clearance")
+
+        shape = (self.num_envs, self.num_people)
+        self.xy = np.zeros((*shape, 2))
+        self.previous_xy = np.zeros((*shape, 2))
+        self.velocity_xy = np.zeros((*shape, 2))
+        self.heading_rad = np.zeros(shape)
+        self.walk_speed_mps = np.zeros(shape)
+        self.speed_mps = np.zeros(shape)
+        self.pause_left_s = np.zeros(shape)
+        self._not_self = ~np.eye(self.num_people, dtype=bool)
+        self._earlier = np.tril(self._not_self)  # [i, j]: j < i
+        # Debris of each environment, padded to the largest count (unused slots far away).
+        self._debris_xy = np.full((self.num_envs, 0, 2), _NO_BOX_XY)
+        self._debris_cos = np.ones((self.num_envs, 0))
+        self._debris_sin = np.zeros((self.num_envs, 0))
+        self._debris_half = np.zeros((self.num_envs, 0, 2))
+        self._debris_reach2 = np.zeros((self.num_envs, 0))
+
+    # ----- field lookups ---------------------------------------------------------------------
+    def _cells(self, xy: np.ndarray) -> np.ndarray:
+        """Flat indices of the grid cells holding world points (..., 2), clipped to the grid."""
+        cr = np.floor((xy - self._origin) * self._inv_res).astype(np.intp)
+        # np.minimum/np.maximum: np.clip's overhead is a fifth of a step at these sizes.
+        col = np.minimum(np.maximum(cr[..., 0], 0), self._cols - 1)
+        row = np.minimum(np.maximum(cr[..., 1], 0), self._rows - 1)
+        return row * self._cols + col
+
+    def clearance_at(self, xy: np.ndarray) -> np.ndarray:
+        """Signed distance (m) to the nearest fixed obstacle at world points (nearest cell)."""
+        return self._sdf[self._cells(np.asarray(xy, dtype=np.float64))]
+
+    @property
+    def paused(self) -> np.ndarray:
+        """(num_envs, num_people) whether each person is pausing."""
+        return self.pause_left_s > 0.0
+
+    # ----- reset -----------------------------------------------------------------------------
+    def reset(
+        self,
+        ids: np.ndarray,
+        generators: Sequence[np.random.Generator],
+        keepout_xy: np.ndarray | None = None,
+        keepout_radius_m: float = 0.0,
+        debris: Sequence[Debris] | None = None,
+    ) -> None:
+        """Re-spawn the people of environments ``ids``, one generator each.
+
+        People spawn uniformly over floor with more than radius + margin clearance, with their
+        whole disc farther than ``keepout_radius_m`` from every point of ``keepout_xy``
+        (len(ids), K, 2) (the robot's start and goal), and apart from each other. ``debris``
+        (one Debris per id, or None for none) is avoided from now on, like racks. A person that
+        finds no spot in a few hundred draws raises UserError (the floor is too full).
+        """
+        ids = np.asarray(ids, dtype=np.intp).reshape(-1)
+        if len(generators) != len(ids):
+            raise UserError(f"reset needs one generator per environment: {len(ids)} ids, {len(generators)} generators")
+        if keepout_xy is None:
+            keepout_xy = np.zeros((len(ids), 0, 2))
+        keepout_xy = np.asarray(keepout_xy, dtype=np.float64).reshape(len(ids), -1, 2)
+        self._set_debris(ids, debris)
+        cfg, res = self.cfg, 1.0 / self._inv_res
+        keep_m = keepout_radius_m + cfg.radius_m
+        for slot, (env, gen) in enumerate(zip(ids, generators, strict=True)):
+            boxes = self._debris_boxes(np.array([env]))
+            placed = np.zeros((self.num_people, 2))
+            for person in range(self.num_people):
+                for _ in range(_SPAWN_TRIES):
+                    cell = self._spawn_cells[gen.integers(self._spawn_cells.size)]
+                    row, col = divmod(int(cell), self._cols)
+                    # Uniform inside the cell: the point still looks up the same (free) cell.
+                    frac = gen.random(2)
+                    point = self._origin + (np.array([col, row]) + frac * 0.999) * res
+                    if np.any(np.linalg.norm(keepout_xy[slot] - point, axis=1) <= keep_m):
+                        continue
+                    if person and np.any(np.linalg.norm(placed[:person] - point, axis=1) < self.min_separation_m):
+                        continue
+                    if np.any(_box_distance(point[None, None], *boxes) <= self.min_clearance_m):
+                        continue
+                    placed[person] = point
+                    break
+                else:
+                    raise UserError(
+                        f"cannot place {self.num_people} people on layout {self.layout.name}: "
+                        f"no free spot left for person {person}"
+                    )
+            self.xy[env] = placed
+            self.heading_rad[env] = gen.uniform(-math.pi, math.pi, self.num_people)
+            self.walk_speed_mps[env] = gen.uniform(*cfg.speed_range_mps, self.num_people)
+        self.previous_xy[ids] = self.xy[ids]
+        self.velocity_xy[ids] = 0.0
+        self.speed_mps[ids] = 0.0
+        self.pause_left_s[ids] = 0.0
+
+    # ----- step ------------------------------------------------------------------------------
+    def step(self, rng: BatchRNG) -> None:
+        """Advance every environment's people by dt_s (two BatchRNG calls per environment)."""
+        if self.num_people == 0:
+            return
+        cfg, dt = self.cfg, self.dt_s
+        self.previous_xy[...] = self.xy
+        uniforms = rng.uniform((self.num_people, 3))  # pause start, pause length, turn when blocked
+        noise = rng.normal((self.num_people,))
+
+        # Pauses: count down, and start new ones at pause_rate_per_s.
+        paused = self.pause_left_s > 0.0
+        start = ~paused & (uniforms[..., 0] < cfg.pause_rate_per_s * dt)
+        lo, hi = cfg.pause_duration_s
+        self.pause_left_s = np.where(start, lo + (hi - lo) * uniforms[..., 1], np.maximum(self.pause_left_s - dt, 0.0))
+        walking = self.pause_left_s <= 0.0
+
+        # Heading: random walk, then steer away from an obstacle close to the lookahead point.
+        heading = self.heading_rad + cfg.turn_noise_radps * math.sqrt(dt) * noise
+        cos_h, sin_h = np.cos(heading), np.sin(heading)
+        ahead = np.stack([self.xy[..., 0] + cfg.lookahead_m * cos_h, self.xy[..., 1] + cfg.lookahead_m * sin_h], -1)
+        cells = self._cells(ahead)
+        near = self._sdf[cells] < self.min_clearance_m
+        away = self._away_rad[cells]
+        env, who = self._near_debris()
+        if env.size:
+            # Debris ahead: turn away from the nearest piece's centre, where it is nearer than the racks.
+            boxes = self._debris_boxes(env)
+            d_box = _box_distance(ahead[env, who][:, None], *boxes)[:, 0]
+            nearest = np.argmin(d_box, axis=1)
+            d_near = d_box[np.arange(env.size), nearest]
+            center = boxes[0][np.arange(env.size), nearest]
+            from_box = np.arctan2(ahead[env, who, 1] - center[:, 1], ahead[env, who, 0] - center[:, 0])
+            by_box = (d_near < self.min_clearance_m) & (d_near < self._sdf[cells[env, who]])
+            near[env, who] |= by_box
+            away[env, who] = np.where(by_box, from_box, away[env, who])
+        max_turn = cfg.max_turn_rate_radps * dt
+        heading = np.where(near, heading + np.minimum(np.maximum(_wrap(away - heading), -max_turn), max_turn), heading)
+        cos_h, sin_h = np.cos(heading), np.sin(heading)
+
+        # Proposed move, and the checks that refuse it.
+        step_m = np.where(walking, self.walk_speed_mps * dt, 0.0)
+        proposal = np.stack([self.xy[..., 0] + step_m * cos_h, self.xy[..., 1] + step_m * sin_h], -1)
+        ok = walking & (self._sdf[self._cells(proposal)] >= self.min_clearance_m)
+        ok &= np.all((proposal >= self._lo) & (proposal <= self._hi), axis=-1)
+        if env.size:
+            d_box = _box_distance(proposal[env, who][:, None], *boxes)[:, 0]
+            ok[env, who] &= np.all(d_box >= self.min_clearance_m, axis=1)
+        ok = self._keep_apart(proposal, ok)
+
+        self.xy = np.where(ok[..., None], proposal, self.xy)
+        # A walker that could not move turns: away from the nearest obstacle, give or take 90 degrees.
+        blocked = walking & ~ok
+        here = self._cells(self.xy)
+        escape = self._away_rad[here] + (uniforms[..., 2] - 0.5) * math.pi
+        self.heading_rad = _wrap(np.where(blocked, escape, heading))
+        self.speed_mps = np.where(ok, self.walk_speed_mps, 0.0)
+        self.velocity_xy = (self.xy - self.previous_xy) / dt
+
+    def _near_debris(self) -> tuple[np.ndarray, np.ndarray]:
+        """(env, person) indices of the people this step's debris checks can concern."""
+        if self._debris_xy.shape[1] == 0:
+            return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+        dx = self.xy[:, :, None, 0] - self._debris_xy[:, None, :, 0]
+        dy = self.xy[:, :, None, 1] - self._debris_xy[:, None, :, 1]
+        close = np.any(dx * dx + dy * dy < self._debris_reach2[:, None, :], axis=2)
+        return np.nonzero(close)
+
+    def _debris_boxes(self, env: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Debris centres, cos and sin of yaw and half sizes of the given environments (one row each)."""
+        return self._debris_xy[env], self._debris_cos[env], self._debris_sin[env], self._debris_half[env]
+
+    def _set_debris(self, ids: np.ndarray, debris: Sequence[Debris] | None) -> None:
+        """Store the debris footprints of environments ids (None: no debris there)."""
+        if debris is None:
+            debris = [None] * len(ids)
+        if len(debris) != len(ids):
+            raise UserError(f"reset needs one Debris per environment: {len(ids)} ids, {len(debris)} given")
+        need = max((d.count for d in debris if d is not None), default=0)
+        if need > self._debris_xy.shape[1]:
+            grow = need - self._debris_xy.shape[1]
+            n = self.num_envs
+            self._debris_xy = np.concatenate([self._debris_xy, np.full((n, grow, 2), _NO_BOX_XY)], axis=1)
+            self._debris_cos = np.concatenate([self._debris_cos, np.ones((n, grow))], axis=1)
+            self._debris_sin = np.concatenate([self._debris_sin, np.zeros((n, grow))], axis=1)
+            self._debris_half = np.concatenate([self._debris_half, np.zeros((n, grow, 2))], axis=1)
+        self._debris_xy[ids] = _NO_BOX_XY
+        self._debris_cos[ids] = 1.0
+        self._debris_sin[ids] = 0.0
+        self._debris_half[ids] = 0.0
+        for env, pieces in zip(ids, debris, strict=True):
+            if pieces is None or pieces.count == 0:
+                continue
+            k = pieces.count
+            self._debris_xy[env, :k] = pieces.center_xy
+            self._debris_cos[env, :k] = np.cos(pieces.yaw_rad)
+            self._debris_sin[env, :k] = np.sin(pieces.yaw_rad)
+            self._debris_half[env, :k] = pieces.half_size_m[:, :2]
+        # Beyond this centre distance a person can neither look at nor step into a piece this step.
+        reach = np.hypot(self._debris_half[..., 0], self._debris_half[..., 1])
+        reach += self.cfg.lookahead_m + self.min_clearance_m + self.cfg.speed_range_mps[1] * self.dt_s + 0.1
+        self._debris_reach2 = reach * reach
+
+    def _keep_apart(self, proposal: np.ndarray, ok: np.ndarray) -> np.ndarray:
+        """Refuse moves that bring two people closer than min_separation_m while that close.
+
+        First each accepted move is checked against the others' current positions, then pairs
+        of accepted moves against each other (the later person of a clashing pair stays). After
+        this, a pair closer than min_separation_m never gets closer, and a pair farther apart
+        never gets within it. Only environments with a pair close enough to clash are checked.
+        """
+        if self.num_people < 2:
+            return ok
+        x, y = self.xy[..., 0], self.xy[..., 1]
+        dx = x[:, :, None] - x[:, None, :]
+        dy = y[:, :, None] - y[:, None, :]
+        now2 = dx * dx + dy * dy
+        reach_m = self.min_separation_m + 2.0 * self.cfg.speed_range_mps[1] * self.dt_s
+        near = (now2 < reach_m * reach_m) & self._not_self
+        envs = np.flatnonzero(near.any(axis=(1, 2)))
+        if envs.size == 0:
+            return ok
+        d2_min = self.min_separation_m**2
+        now2, near, sub_ok = now2[envs], near[envs], ok[envs]
+        px, py = proposal[envs, :, 0], proposal[envs, :, 1]
+        x, y = x[envs], y[envs]
+        mx = px[:, :, None] - x[:, None, :]
+        my = py[:, :, None] - y[:, None, :]
+        moved2 = mx * mx + my * my
+        sub_ok = sub_ok & ~np.any(near & (moved2 < d2_min) & (moved2 < now2), axis=2)
+        bx = px[:, :, None] - px[:, None, :]
+        by = py[:, :, None] - py[:, None, :]
+        both2 = bx * bx + by * by
+        clash = near & self._earlier & (both2 < d2_min) & (both2 < now2) & sub_ok[:, :, None] & sub_ok[:, None, :]
+        ok = ok.copy()
+        ok[envs] = sub_ok & ~np.any(clash, axis=2)
+        return ok
+
+
+__all__ = ["PeopleConfig", "PeopleSim"]

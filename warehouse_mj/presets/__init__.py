@@ -1,0 +1,1 @@
+"""Named preset files (YAML): near-miss operator presets and domain-randomization presets."""

@@ -1,0 +1,266 @@
+"""Domain randomization for sim-to-real: named presets of ranges, and pure functions applying them.
+
+A preset (YAML in warehouse_mj/presets/randomization/, or a user's file) gives each term a fixed
+value or a ``[low, high]`` range; every episode draws a value per term uniformly from its range
+(``RandomizationPreset.sample``), and the values drawn go into the episode's info. Terms that
+are relative (``*_scale``, ``wheel_radius_error``) multiply the model's own nominal values, so
+no nominal number is copied here.
+
+Physics terms write the per-environment fields of a ``mujoco.batch.Batch`` (``PhysicsFields``);
+sensor terms corrupt the lidar scan in the per-step loop (``corrupt_scan``). Latencies are
+rounded to whole physics steps and realised by MuJoCo itself: the lidar's rangefinders are
+periodic sensors whose phase and delay put each scan ``lidar_latency`` behind the control
+step, and the wheel actuators read their ctrl from a history buffer ``actuation_latency``
+old (MuJoCo's ``delay`` attribute).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import yaml
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.rng import BatchRNG
+
+PRESETS_DIR = Path(__file__).resolve().parent / "presets" / "randomization"
+
+
+@dataclass(frozen=True)
+class Term:
+    """One randomization term: its bounds (inclusive unless open) and its nominal value."""
+
+    nominal: float
+    low: float
+    high: float
+    open_low: bool = False
+    help: str = ""
+
+
+TERMS: dict[str, Term] = {
+    "lidar_noise_std_m": Term(0.0, 0.0, 1.0, help="Gaussian range noise of every valid beam"),
+    "lidar_dropout_fraction": Term(0.0, 0.0, 0.95, help="share of beams that return nothing"),
+    "lidar_latency_ms": Term(0.0, 0.0, 1000.0, help="age of the scan at the control step"),
+    "actuation_latency_ms": Term(0.0, 0.0, 1000.0, help="delay before a wheel command acts"),
+    "floor_friction_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the floor's tyre friction"),
+    "mass_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the chassis mass and inertia"),
+    "payload_kg": Term(0.0, 0.0, 1000.0, help="load added to the chassis"),
+    "motor_strength_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the wheel torque limit"),
+    "wheel_radius_error": Term(0.0, -0.5, 0.5, help="relative error of each wheel's radius, drawn per wheel"),
+}
+
+
+def _check_value(term_name: str, value: float, source: str) -> float:
+    term = TERMS[term_name]
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise UserError(f"{source}: {term_name} must be a finite number or [low, high], got {value!r}")
+    too_low = value <= term.low if term.open_low else value < term.low
+    if too_low or value > term.high:
+        bracket = "(" if term.open_low else "["
+        raise UserError(f"{source}: {term_name}={value!r} is outside {bracket}{term.low:g}, {term.high:g}]")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class RandomizationPreset:
+    """Ranges of every term; a term missing from the file keeps its nominal value."""
+
+    name: str
+    ranges: dict[str, tuple[float, float]]
+
+    @classmethod
+    def from_dict(cls, name: str, values: object, source: str) -> RandomizationPreset:
+        """Validate a mapping of term -> value or [low, high]; one-line UserError on anything wrong."""
+        if values is None:
+            values = {}
+        if not isinstance(values, dict):
+            raise UserError(f"{source}: expected a mapping of randomization terms, got {type(values).__name__}")
+        unknown = sorted(set(values) - set(TERMS))
+        if unknown:
+            raise UserError(f"{source}: unknown randomization term {unknown[0]!r}; known: {', '.join(TERMS)}")
+        ranges = {}
+        for term_name, term in TERMS.items():
+            raw = values.get(term_name, term.nominal)
+            if isinstance(raw, list | tuple):
+                if len(raw) != 2:
+                    raise UserError(f"{source}: {term_name} range must be [low, high], got {raw!r}")
+                low, high = (_check_value(term_name, v, source) for v in raw)
+                if low > high:
+                    raise UserError(f"{source}: {term_name} range [{low:g}, {high:g}] has low > high")
+            else:
+                low = high = _check_value(term_name, raw, source)
+            ranges[term_name] = (low, high)
+        return cls(name, ranges)
+
+    @classmethod
+    def load(cls, name_or_path: str | Path) -> RandomizationPreset:
+        """A preset by name (none, nominal, sim2real) or a path to a YAML file."""
+        text = str(name_or_path)
+        path = PRESETS_DIR / f"{text}.yaml"
+        if not path.is_file():
+            path = Path(text)
+            if not path.is_file():
+                raise UserError(f"no randomization preset or file {text!r}; presets: {', '.join(preset_names())}")
+        try:
+            values = yaml.safe_load(path.read_text())
+        except (OSError, UnicodeDecodeError) as exc:
+            raise UserError(f"cannot read randomization file {path}: {exc}") from None
+        except yaml.YAMLError as exc:
+            first = str(exc).strip().splitlines()[0]
+            raise UserError(f"{path} is not valid YAML: {first}") from None
+        return cls.from_dict(path.stem, values, str(path))
+
+    def maximum(self, term_name: str) -> float:
+        """The largest value the preset can draw for a term (sizes latency buffers)."""
+        return self.ranges[term_name][1]
+
+    def sample(self, rng: np.random.Generator) -> dict[str, float]:
+        """One episode's values, drawn in TERMS order (wheel_radius_error once per wheel)."""
+        out = {}
+        for term_name in TERMS:
+            low, high = self.ranges[term_name]
+            if term_name == "wheel_radius_error":
+                out["wheel_radius_error_left"] = float(rng.uniform(low, high)) if high > low else low
+                out["wheel_radius_error_right"] = float(rng.uniform(low, high)) if high > low else low
+            else:
+                out[term_name] = float(rng.uniform(low, high)) if high > low else low
+        return out
+
+
+def preset_names() -> list[str]:
+    """Names of the presets shipped with the package."""
+    return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
+
+
+# ----- physics terms: pure functions on per-environment model fields -------------------------
+@dataclass
+class PhysicsFields:
+    """Live per-environment model fields (``mujoco.batch.Batch.expand``) and the ids the terms touch.
+
+    Every array is (N, ...) with N environments; writes through fancy indexing land in the batch.
+    ``nominal`` is the compiled model before randomization, the source of every nominal value.
+    """
+
+    nominal: mujoco.MjModel
+    geom_friction: np.ndarray
+    geom_size: np.ndarray
+    geom_rbound: np.ndarray
+    geom_aabb: np.ndarray
+    body_mass: np.ndarray
+    body_inertia: np.ndarray
+    actuator_forcerange: np.ndarray
+    actuator_delay: np.ndarray
+    sensor_interval: np.ndarray
+    sensor_delay: np.ndarray
+    floor_geom: int
+    chassis_body: int
+    wheel_geoms: np.ndarray
+    wheel_actuators: np.ndarray
+    lidar_sensors: np.ndarray
+
+
+def randomize_friction(fields: PhysicsFields, ids: np.ndarray, scale: np.ndarray) -> None:
+    """Scale the floor's sliding friction, which sets the tyre-floor coefficient (the floor has priority)."""
+    fields.geom_friction[ids, fields.floor_geom, 0] = fields.nominal.geom_friction[fields.floor_geom, 0] * scale
+
+
+def randomize_mass(fields: PhysicsFields, ids: np.ndarray, mass_scale: np.ndarray, payload_kg: np.ndarray) -> None:
+    """Scale the chassis mass and add a payload; inertia grows with mass (a load spread like the chassis).
+
+    Changes mass-dependent constants: call Batch.set_const(ids) afterwards.
+    """
+    body = fields.chassis_body
+    nominal_mass = fields.nominal.body_mass[body]
+    mass = nominal_mass * mass_scale + payload_kg
+    fields.body_mass[ids, body] = mass
+    fields.body_inertia[ids, body] = fields.nominal.body_inertia[body][None, :] * (mass / nominal_mass)[:, None]
+
+
+def randomize_motor_strength(fields: PhysicsFields, ids: np.ndarray, scale: np.ndarray) -> None:
+    """Scale the wheel torque limit: weaker motors brake and accelerate more slowly."""
+    wheels = fields.wheel_actuators
+    nominal = fields.nominal.actuator_forcerange[wheels]
+    fields.actuator_forcerange[ids[:, None], wheels[None, :]] = nominal[None] * scale[:, None, None]
+
+
+def randomize_wheel_radius(fields: PhysicsFields, ids: np.ndarray, error: np.ndarray) -> None:
+    """Give each tyre a radius error ((n, 2) relative, [left, right]); the controller keeps the nominal radius.
+
+    A wheel 2% too large drives 2% faster than commanded, and unequal wheels curve the path.
+    Bounding volumes grow with the tyre so that collision detection still sees it.
+    """
+    scale_geom_extent(fields, ids, fields.wheel_geoms, 1.0 + error)
+
+
+def scale_geom_extent(fields: PhysicsFields, ids: np.ndarray, geoms: np.ndarray, factor: np.ndarray) -> None:
+    """Scale geoms' sizes (n, len(geoms)) times their nominal ones, with their bounding volumes."""
+    nominal = fields.nominal
+    rows, cols = ids[:, None], geoms[None, :]
+    fields.geom_size[rows, cols] = nominal.geom_size[geoms][None] * factor[:, :, None]
+    fields.geom_rbound[rows, cols] = nominal.geom_rbound[geoms][None] * factor
+    aabb = np.broadcast_to(nominal.geom_aabb[geoms], (len(ids), len(geoms), 6)).copy()
+    aabb[:, :, 3:] *= factor[:, :, None]
+    fields.geom_aabb[rows, cols] = aabb
+
+
+def set_lidar_latency(
+    fields: PhysicsFields, ids: np.ndarray, latency_steps: np.ndarray, period_s: float, timestep_s: float
+) -> np.ndarray:
+    """Make each scan ``latency_steps`` physics steps old when the control step reads it.
+
+    The rangefinders are periodic (``period_s``). Their phase places each scan latency mod period
+    before a control step; whole periods of latency come from the sensor delay (a history buffer).
+    Both are offset by half a physics step so that float round-off never moves a scan by a step.
+    Takes effect at the next reset of these environments; returns the whole periods of delay.
+    """
+    steps_per_period = round(period_s / timestep_s)
+    whole = latency_steps // steps_per_period
+    rest_s = (latency_steps - whole * steps_per_period) * timestep_s
+    rows, cols = ids[:, None], fields.lidar_sensors[None, :]
+    fields.sensor_interval[rows, cols, 0] = period_s
+    fields.sensor_interval[rows, cols, 1] = (-rest_s - 0.5 * timestep_s)[:, None]
+    fields.sensor_delay[rows, cols] = np.where(whole > 0, whole * period_s - 0.5 * timestep_s, 0.0)[:, None]
+    return whole
+
+
+def set_actuation_latency(fields: PhysicsFields, ids: np.ndarray, latency_steps: np.ndarray, timestep_s: float) -> None:
+    """Delay the wheel commands by ``latency_steps`` physics steps (MuJoCo actuator delay)."""
+    fields.actuator_delay[ids[:, None], fields.wheel_actuators[None, :]] = (latency_steps * timestep_s)[:, None]
+
+
+def latency_steps(latency_ms: np.ndarray, timestep_s: float) -> np.ndarray:
+    """Milliseconds rounded to whole physics steps."""
+    return np.rint(np.asarray(latency_ms) / 1000.0 / timestep_s).astype(np.int64)
+
+
+# ----- sensor terms: in the per-step loop ---------------------------------------------------
+def corrupt_scan(
+    ranges_m: np.ndarray,
+    noise_std_m: np.ndarray,
+    dropout_fraction: np.ndarray,
+    noise_rng: BatchRNG | None,
+    dropout_rng: BatchRNG | None,
+    no_return_m: float,
+    ids: np.ndarray | None = None,
+) -> np.ndarray:
+    """Add Gaussian noise to valid beams and drop beams at random (in place; returns ranges_m).
+
+    ranges_m is (N, B); noise_std_m and dropout_fraction are (N,). A dropped beam reads as no
+    return. Pass a stream as None when the preset can never draw that term: whether a stream is
+    drawn from must not depend on other environments of the batch, or env i's numbers would.
+    With ``ids``, ranges_m holds only those environments' rows and only their streams advance.
+    """
+    if noise_rng is not None:
+        valid = ranges_m > 0.0
+        noise = noise_rng.normal_window(ranges_m.shape[1], ids=ids)
+        noise *= noise_std_m[:, None]
+        np.add(ranges_m, noise, out=ranges_m, where=valid)
+        np.maximum(ranges_m, 0.0, out=ranges_m, where=valid)
+    if dropout_rng is not None:
+        dropped = dropout_rng.uniform_window(ranges_m.shape[1], ids=ids) < dropout_fraction[:, None]
+        np.copyto(ranges_m, no_return_m, where=dropped)
+    return ranges_m

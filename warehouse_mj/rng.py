@@ -1,0 +1,114 @@
+"""Reproducible random streams for batches of environments, vectorized over the batch.
+
+The per-step loop needs fresh random numbers for every environment (lidar noise, people's
+random walks) without a Python loop over environments, and environment i's numbers must not
+depend on how many other environments share the batch: a Gymnasium env and slot i of a
+64-env batch that run the same episode must see the same draws, bit for bit.
+
+``BatchRNG`` is counter-based: a draw is a hash of (the environment's 64-bit key, its call
+counter, the element's index), so every environment owns an independent stream, and a call
+advances only the counters of the environments it draws for. The hash is SplitMix64's
+finaliser, plenty for simulation noise (it is not for cryptography).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
+_LANE_MIX = np.uint64(0xD6E8FEB86659FD93)
+_COUNTER_STRIDE = np.uint64(0xD1B54A32D192ED03)
+_LANE_STRIDE = np.uint64(0x8CB92BA72F3D8DD7)
+_BITS = 26  # each 64-bit hash yields two 26-bit uniforms
+_HALF_MASK = np.uint64((1 << _BITS) - 1)
+_TO_UNIT = 1.0 / float(1 << _BITS)
+_TABLE_SIZE = 1 << 20  # values in each noise table
+_TABLE_SEED = 0x5EED_1DA2
+
+
+@lru_cache(maxsize=1)
+def _tables(max_width: int = 4096) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed tables of standard normals and uniforms (float32), padded so any window fits."""
+    rng = np.random.default_rng(_TABLE_SEED)
+    normals = rng.standard_normal(_TABLE_SIZE + max_width, dtype=np.float32)
+    uniforms = rng.random(_TABLE_SIZE + max_width, dtype=np.float32)
+    return normals, uniforms
+
+
+def _splitmix(x: np.ndarray) -> np.ndarray:
+    """SplitMix64 finaliser on uint64 arrays (wrapping arithmetic)."""
+    z = x + _GOLDEN
+    z = (z ^ (z >> np.uint64(30))) * _MIX1
+    z = (z ^ (z >> np.uint64(27))) * _MIX2
+    return z ^ (z >> np.uint64(31))
+
+
+def episode_key(seed: int, *stream: int) -> int:
+    """A 64-bit key for one stream of one episode: hash of (seed, episode index, purpose, ...)."""
+    sequence = np.random.SeedSequence([int(seed), *(int(s) for s in stream)])
+    return int(sequence.generate_state(1, dtype=np.uint64)[0])
+
+
+class BatchRNG:
+    """Independent counter-based streams, one per environment of a batch."""
+
+    def __init__(self, num_envs: int) -> None:
+        self.keys = np.zeros(num_envs, dtype=np.uint64)
+        self.counters = np.zeros(num_envs, dtype=np.uint64)
+
+    def seed(self, ids: np.ndarray, keys: np.ndarray) -> None:
+        """Give environments ``ids`` new keys (see episode_key) and restart their counters."""
+        self.keys[ids] = np.asarray(keys, dtype=np.uint64)
+        self.counters[ids] = 0
+
+    def _uniform_pairs(self, pairs: int, ids: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """Two (n_envs, pairs) arrays of uniforms in [0, 1) from one call of the selected envs."""
+        sel = slice(None) if ids is None else ids
+        lanes = np.arange(1, pairs + 1, dtype=np.uint64)
+        with np.errstate(over="ignore"):
+            base = _splitmix(self.keys[sel] ^ (self.counters[sel] * _COUNTER_STRIDE))
+            z = base[:, None] + lanes * _LANE_STRIDE
+            z = (z ^ (z >> np.uint64(32))) * _LANE_MIX
+            z ^= z >> np.uint64(29)
+        self.counters[sel] += np.uint64(1)
+        high = (z >> np.uint64(64 - _BITS)).astype(np.float64) * _TO_UNIT
+        low = ((z >> np.uint64(6)) & _HALF_MASK).astype(np.float64) * _TO_UNIT
+        return high, low
+
+    def uniform(self, shape: tuple[int, ...], ids: np.ndarray | None = None) -> np.ndarray:
+        """Uniform floats in [0, 1) on a 2^-26 grid, shape (n_envs, *shape): one call per environment."""
+        count = int(np.prod(shape, dtype=np.int64))
+        high, low = self._uniform_pairs((count + 1) // 2, ids)
+        return np.concatenate([high, low], axis=1)[:, :count].reshape((high.shape[0], *shape))
+
+    def normal(self, shape: tuple[int, ...], ids: np.ndarray | None = None) -> np.ndarray:
+        """Standard normal floats, shape (n_envs, *shape): Box-Muller, two normals per hash."""
+        count = int(np.prod(shape, dtype=np.int64))
+        high, low = self._uniform_pairs((count + 1) // 2, ids)
+        radius = np.sqrt(-2.0 * np.log(high + 0.5 * _TO_UNIT))
+        angle = 2.0 * np.pi * low
+        values = np.concatenate([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
+        return values[:, :count].reshape((high.shape[0], *shape))
+
+    def _window(self, table: np.ndarray, width: int, ids: np.ndarray | None) -> np.ndarray:
+        if width > len(table) - _TABLE_SIZE:
+            raise ValueError(f"window of {width} values is wider than the noise table's padding")
+        offsets = (self.uniform((1,), ids)[:, 0] * _TABLE_SIZE).astype(np.int64)
+        # rows of a strided view: each draw copies one contiguous run of the table
+        return np.lib.stride_tricks.sliding_window_view(table, width)[offsets]
+
+    def normal_window(self, width: int, ids: np.ndarray | None = None) -> np.ndarray:
+        """(n_envs, width) float32 standard normals: a window of a fixed table at a random offset.
+
+        About ten times cheaper than ``normal`` for sensor noise in the per-step loop; two draws
+        overlap only if their offsets fall within ``width`` of each other (chance width / 2^20).
+        """
+        return self._window(_tables()[0], width, ids)
+
+    def uniform_window(self, width: int, ids: np.ndarray | None = None) -> np.ndarray:
+        """(n_envs, width) float32 uniforms in [0, 1), drawn like ``normal_window``."""
+        return self._window(_tables()[1], width, ids)
