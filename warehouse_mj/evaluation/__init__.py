@@ -1,0 +1,1 @@
+"""The seeded evaluation protocol: episode sets, parallel runs, metrics with confidence intervals."""

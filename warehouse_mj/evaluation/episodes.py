@@ -1,0 +1,60 @@
+"""The seeded episode set of an evaluation: which layout and which episode, for a seed and density.
+
+Every policy evaluated with the same seed, density and episode count faces the same layouts,
+starts, goals, debris and obstacle motions (a paired comparison): an episode's content is a
+function of (layout seed, environment seed, episode index) only, and obstacles never react to
+the robot. Evaluation layouts come from seeds at or above EVAL_LAYOUT_SEED_BASE; training
+configurations use smaller layout seeds, so the two never share a warehouse.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.errors import UserError
+
+EVAL_LAYOUT_SEED_BASE = 1_000_000
+LAYOUTS_PER_SET = 10  # episodes cycle over this many layouts of the evaluation seed
+DENSITIES = ("none", "low", "medium", "high")
+
+
+@dataclass(frozen=True)
+class EvalEpisode:
+    """One episode of an evaluation set."""
+
+    number: int  # 0 .. episodes-1 within the set
+    density: str
+    layout_seed: int
+    episode_index: int  # the environment's episode index on that layout
+
+    @property
+    def key(self) -> tuple[str, int]:
+        """(density, number): identifies the episode within a run for one policy."""
+        return self.density, self.number
+
+
+def eval_layout_seeds(seed: int, layouts: int = LAYOUTS_PER_SET) -> list[int]:
+    """The evaluation layouts of an evaluation seed (disjoint from training seeds)."""
+    if not isinstance(seed, int) or seed < 0:
+        raise UserError(f"--seed must be a non-negative integer, got {seed!r}")
+    return [EVAL_LAYOUT_SEED_BASE + seed * LAYOUTS_PER_SET + k for k in range(layouts)]
+
+
+def episode_set(seed: int, density: str, episodes: int, layouts: int = LAYOUTS_PER_SET) -> list[EvalEpisode]:
+    """Episodes 0..episodes-1: episode k runs on layout k mod L as that layout's episode k // L."""
+    if density not in DENSITIES:
+        raise UserError(f"unknown density {density!r}; choose from {', '.join(DENSITIES)}")
+    if episodes < 1:
+        raise UserError(f"--episodes must be a positive integer, got {episodes}")
+    seeds = eval_layout_seeds(seed, min(layouts, episodes))
+    return [EvalEpisode(k, density, seeds[k % len(seeds)], k // len(seeds)) for k in range(episodes)]
+
+
+def episode_config(base: EnvConfig, episode: EvalEpisode, seed: int) -> EnvConfig:
+    """The environment configuration that runs ``episode``: its layout, density and seed.
+
+    Densities share the seed, so episode k has the same start, goal and route at every density
+    and only the traffic differs: success against density compares like with like.
+    """
+    return base.replace(layout_seeds=(episode.layout_seed,), layout_dir=None, density=episode.density, seed=seed)
