@@ -25,7 +25,7 @@ from warehouse_mj.rng import BatchRNG
 
 
 def test_shipped_presets_load_and_nest():
-    assert preset_names() == ["nominal", "none", "sim2real"]
+    assert preset_names() == ["nominal", "none", "reality_gap", "sim2real"]
     none, nominal, sim2real = (RandomizationPreset.load(n) for n in ("none", "nominal", "sim2real"))
     for term, spec in TERMS.items():
         assert none.ranges[term] == (spec.nominal, spec.nominal)
@@ -76,7 +76,7 @@ def test_bad_files_are_one_line_errors(tmp_path, text, message):
 
 
 def test_unknown_preset_names_the_choices():
-    with pytest.raises(UserError, match="nominal, none, sim2real"):
+    with pytest.raises(UserError, match="nominal, none, reality_gap, sim2real"):
         RandomizationPreset.load("chaos")
 
 
@@ -172,3 +172,17 @@ def test_corrupt_scan_noise_and_dropout():
     assert 0.1 < 1 - valid[10:].mean() < 0.3
     assert 0.03 < np.std(out[1][valid]) < 0.07
     assert np.all(out[1][:10] == -1.0)
+
+
+def test_reality_gap_is_beyond_every_training_preset_on_every_term():
+    gap = RandomizationPreset.load("reality_gap")
+    harsher_when_lower = {"floor_friction_scale", "motor_strength_scale"}
+    for training in ("nominal", "sim2real"):
+        train = RandomizationPreset.load(training)
+        for term in TERMS:
+            if term == "wheel_radius_error":
+                assert gap.ranges[term][1] > train.ranges[term][1]
+            elif term in harsher_when_lower:
+                assert gap.ranges[term][1] < train.ranges[term][0], term
+            else:
+                assert gap.ranges[term][0] > train.ranges[term][1], term

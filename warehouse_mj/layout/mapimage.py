@@ -97,6 +97,16 @@ def _legend(img: np.ndarray, layout: Layout) -> None:
     cv2.putText(img, "5 m", (scale_x + 2 * PIXELS_PER_M - 8, y - 8), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
 
 
+def map_extent_m(layout: Layout) -> tuple[float, float, float, float]:
+    """(left, right, bottom, top) in metres of render_map's image: imshow's extent, to draw on the map."""
+    xmin, ymin, xmax, ymax = layout.bounds_m
+    height = round((ymax - ymin) * PIXELS_PER_M) + 2 * _MARGIN_PX + _LEGEND_PX
+    width = round((xmax - xmin) * PIXELS_PER_M) + 2 * _MARGIN_PX
+    left = xmin - _MARGIN_PX / PIXELS_PER_M
+    top = ymax + _MARGIN_PX / PIXELS_PER_M
+    return left, left + width / PIXELS_PER_M, top - height / PIXELS_PER_M, top
+
+
 def map_png(layout: Layout) -> bytes:
     """The map encoded as PNG bytes (deterministic for a given layout)."""
     ok, encoded = cv2.imencode(".png", render_map(layout))

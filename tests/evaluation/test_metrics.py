@@ -1,0 +1,101 @@
+"""Metric code on synthetic data with known answers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from warehouse_mj.evaluation.metrics import (
+    bootstrap_interval,
+    heading_oscillations,
+    mean_abs_yaw_accel_radps2,
+    near_miss_entries,
+    path_length_m,
+    summarize,
+    wilson_interval,
+)
+from warehouse_mj.nearmiss import NearMissConfig
+
+
+def test_wilson_interval_known_values():
+    low, high = wilson_interval(765, 1000)
+    assert low == pytest.approx(0.7375, abs=5e-4) and high == pytest.approx(0.7904, abs=5e-4)
+    low, high = wilson_interval(0, 50)
+    assert low == pytest.approx(0.0, abs=1e-12) and high == pytest.approx(0.0713, abs=5e-4)
+    low, high = wilson_interval(50, 50)
+    assert high == pytest.approx(1.0) and low == pytest.approx(0.9287, abs=5e-4)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def test_bootstrap_interval_contains_the_mean_and_shrinks_with_data():
+    rng = np.random.default_rng(0)
+    small = rng.normal(5.0, 2.0, 50)
+    large = rng.normal(5.0, 2.0, 2000)
+    lo_s, hi_s = bootstrap_interval(small)
+    lo_l, hi_l = bootstrap_interval(large)
+    assert lo_s < small.mean() < hi_s and lo_l < large.mean() < hi_l
+    assert (hi_l - lo_l) < (hi_s - lo_s)
+    # close to the normal approximation 1.96 sigma / sqrt(n)
+    assert (hi_l - lo_l) / 2 == pytest.approx(1.96 * large.std() / math.sqrt(len(large)), rel=0.15)
+    assert bootstrap_interval([]) is None
+    assert bootstrap_interval([3.0, 3.0]) == (3.0, 3.0)
+    assert bootstrap_interval(small) == bootstrap_interval(small)  # fixed seed: reproducible
+
+
+def test_near_miss_entries_on_a_scripted_pass():
+    cfg = NearMissConfig.load("default")
+    clearance = [1.0, 0.5, 0.25, 0.2, 0.28, 0.32, 0.4, 0.25, 0.5, 1.0]
+    assert near_miss_entries(clearance, [False] * len(clearance), cfg) == 2
+    wobble = [0.5, 0.29, 0.31, 0.29, 0.31, 0.6]  # inside the hysteresis band: one entry
+    assert near_miss_entries(wobble, [False] * len(wobble), cfg) == 1
+    crash = [0.5, 0.25, 0.1, 0.0]
+    assert near_miss_entries(crash, [False, False, False, True], cfg) == 0
+    ends_inside = [0.5, 0.2, 0.2]
+    assert near_miss_entries(ends_inside, [False] * 3, cfg) == 1
+
+
+def test_path_length_and_smoothness():
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    assert path_length_m(square) == pytest.approx(3.0)
+    assert path_length_m(square[:1]) == 0.0
+    assert mean_abs_yaw_accel_radps2([0.0, 0.5, 0.0, 0.5], 0.1) == pytest.approx(5.0)
+    assert mean_abs_yaw_accel_radps2([0.3] * 10, 0.1) == 0.0
+    assert heading_oscillations([0.5, -0.5, 0.5, 0.05, -0.02]) == 2
+    assert heading_oscillations([0.5, 0.6, 0.4]) == 0
+
+
+def _record(policy, density, outcome, time_s=30.0, near=0, randomization="nominal"):
+    return {
+        "policy": policy,
+        "density": density,
+        "outcome": outcome,
+        "time_s": time_s,
+        "near_misses": near,
+        "randomization_preset": randomization,
+        "min_clearance_m": 0.5,
+        "smoothness_mean_abs_yaw_accel_radps2": 1.0,
+        "fault": False,
+    }
+
+
+def test_summarize_rates_means_and_intervals():
+    records = (
+        [_record("dwa", "high", "success", time_s=40.0, near=2)] * 6
+        + [_record("dwa", "high", "collision", time_s=10.0, near=1)] * 3
+        + [_record("dwa", "high", "timeout", time_s=90.0, near=4)]
+        + [_record("dwa", "low", "success", time_s=20.0)] * 4
+    )
+    rows = summarize(records)
+    assert [(r["policy"], r["density"]) for r in rows] == [("dwa", "low"), ("dwa", "high")]
+    high = rows[1]
+    assert high["episodes"] == 10
+    assert high["success_rate"] == pytest.approx(0.6) and high["collision_rate"] == pytest.approx(0.3)
+    assert high["timeout_rate"] == pytest.approx(0.1)
+    assert high["near_misses_per_episode"] == pytest.approx((6 * 2 + 3 * 1 + 4) / 10)
+    assert high["transit_time_s"] == pytest.approx(40.0)  # successful episodes only
+    for key in ("success_rate", "collision_rate", "timeout_rate", "near_misses_per_episode"):
+        low, hi = high[f"{key}_ci"]
+        assert low <= high[key] <= hi
+    assert rows[0]["success_rate"] == 1.0 and rows[0]["timeout_rate_ci"][0] == 0.0

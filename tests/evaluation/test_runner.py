@@ -1,0 +1,225 @@
+"""The evaluation runner: paired episodes, JSONL records, resume, reports and the CLI."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from warehouse_mj.bench import pursuit_actions
+from warehouse_mj.errors import UserError
+from warehouse_mj.evaluation import runner
+from warehouse_mj.evaluation.episodes import EVAL_LAYOUT_SEED_BASE, episode_set
+from warehouse_mj.evaluation.report import write_report
+from warehouse_mj.evaluation.runner import EvalSpec, read_episodes, run_evaluation
+
+
+class Scripted:
+    """A stand-in policy for tests: steer to the subgoal at a chosen speed."""
+
+    def __init__(self, name: str, speed: float) -> None:
+        self.name = name
+        self.speed = speed
+
+    def reset(self, done):
+        pass
+
+    def act(self, obs):
+        heading = obs["proprio"][:, 3].astype(float)
+        return np.stack([np.full(len(heading), self.speed), np.clip(2 * heading, -2, 2)], axis=1)
+
+
+@pytest.fixture
+def scripted(monkeypatch):
+    import warehouse_mj.policies as policies
+
+    def load(spec, num_envs, robot, period):
+        return {"slow": Scripted("slow", 0.4), "fast": Scripted("fast", 1.2)}[spec]
+
+    monkeypatch.setattr(policies, "load_policy", load)
+    monkeypatch.setattr(EvalSpec, "policy_name", property(lambda self: self.policy))
+
+
+def _spec(policy: str, episodes: int = 6) -> EvalSpec:
+    return EvalSpec(
+        policy=policy,
+        episodes=episodes,
+        densities=("low",),
+        randomization="nominal",
+        seed=3,
+        layout_preset="small",
+        envs_per_worker=3,
+    )
+
+
+def test_episode_sets_use_evaluation_layouts_only():
+    episodes = episode_set(0, "high", 25)
+    assert {e.layout_seed for e in episodes} == {EVAL_LAYOUT_SEED_BASE + k for k in range(10)}
+    assert [e.number for e in episodes] == list(range(25))
+    assert episode_set(0, "high", 25) == episodes
+    assert episode_set(1, "high", 25) != episodes
+
+
+def test_two_policies_get_identical_episodes(tmp_path, scripted):
+    run_evaluation(_spec("slow"), tmp_path / "a", resume=False, workers=1, progress=False)
+    run_evaluation(_spec("fast"), tmp_path / "b", resume=False, workers=1, progress=False)
+    a = {r["episode"]: r for r in read_episodes(tmp_path / "a" / "episodes.jsonl")}
+    b = {r["episode"]: r for r in read_episodes(tmp_path / "b" / "episodes.jsonl")}
+    assert sorted(a) == sorted(b) == list(range(6))
+    for k in a:
+        for key in ("layout_seed", "env_episode_index", "start", "goal", "route_length_m", "randomization"):
+            assert a[k][key] == b[k][key], key
+        assert a[k]["trajectory"][0][:4] == b[k]["trajectory"][0][:4]  # same start pose
+    assert any(a[k]["trajectory"] != b[k]["trajectory"] for k in a)  # but they drove differently
+
+
+def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted):
+    out = tmp_path / "run"
+    run_evaluation(_spec("fast"), out, resume=False, workers=1, progress=False)
+    records = read_episodes(out / "episodes.jsonl")
+    for r in records:
+        for key in (
+            "policy",
+            "density",
+            "episode",
+            "layout_seed",
+            "outcome",
+            "time_s",
+            "near_misses",
+            "min_clearance_m",
+            "path_length_m",
+            "smoothness_mean_abs_yaw_accel_radps2",
+            "trajectory",
+        ):
+            assert key in r
+        assert r["outcome"] in {"success", "collision", "timeout"}
+        traj = np.array(r["trajectory"])
+        assert traj.shape[1] == 7
+        assert traj[-1, 0] == pytest.approx(r["time_s"], abs=1e-3)
+        assert np.all(np.diff(traj[:, 0]) > 0)
+        assert traj[:, 6].min() == pytest.approx(r["min_clearance_m"], abs=2e-3)
+    rows = write_report(records, out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["rows"] == json.loads(json.dumps(rows))
+    row = summary["rows"][0]
+    assert row["episodes"] == len(records)
+    assert row["success_rate"] == pytest.approx(np.mean([r["outcome"] == "success" for r in records]))
+    assert row["near_misses_per_episode"] == pytest.approx(np.mean([r["near_misses"] for r in records]))
+    table = (out / "table.md").read_text()
+    assert "| fast | nominal | 6 |" in table
+    for plot in (
+        "success_rate_vs_density.png",
+        "collision_rate_vs_density.png",
+        "near_misses_per_episode_vs_density.png",
+    ):
+        assert (out / "plots" / plot).read_bytes()[:4] == b"\x89PNG"
+    assert list((out / "plots").glob("heatmap_fast_*.png"))
+
+
+def test_an_interrupted_run_keeps_its_episodes_and_resume_finishes_it(tmp_path, scripted, monkeypatch):
+    out = tmp_path / "run"
+    spec = _spec("fast", episodes=8)
+    real = runner.run_task
+    calls = {"n": 0}
+
+    def dies_on_second_task(task):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(runner, "TASK_EPISODES", 3)
+    monkeypatch.setattr(runner, "run_task", dies_on_second_task)
+    with pytest.raises(KeyboardInterrupt):
+        run_evaluation(spec, out, resume=False, workers=1, progress=False)
+    kept = read_episodes(out / "episodes.jsonl")
+    assert 0 < len(kept) < 8
+    with open(out / "episodes.jsonl", "a") as handle:  # a torn line from an interrupted write
+        handle.write('{"policy": "fast", "dens')
+    with pytest.raises(UserError, match="--resume"):
+        run_evaluation(spec, out, resume=False, workers=1, progress=False)
+    monkeypatch.setattr(runner, "run_task", real)
+    run_evaluation(spec, out, resume=True, workers=1, progress=False)
+    records = read_episodes(out / "episodes.jsonl")
+    assert sorted(r["episode"] for r in records) == list(range(8))
+
+
+def test_compare_merges_runs_and_reports_the_reality_gap(tmp_path):
+    def rec(randomization, outcome, number):
+        return {
+            "policy": "dwa",
+            "randomization_preset": randomization,
+            "density": "high",
+            "episode": number,
+            "outcome": outcome,
+            "time_s": 30.0,
+            "near_misses": 1,
+            "min_clearance_m": 0.4,
+            "layout_seed": 1000000,
+            "layout_preset": "small",
+            "smoothness_mean_abs_yaw_accel_radps2": 1.0,
+            "fault": False,
+            "trajectory": [[0, 5, 5, 0, 0, 0, 1.0], [0.1, 5.1, 5, 0, 1, 0, 1.0]],
+        }
+
+    for name, outcomes in (
+        ("nominal", ["success"] * 8 + ["collision"] * 2),
+        ("reality_gap", ["success"] * 5 + ["collision"] * 5),
+    ):
+        folder = tmp_path / name
+        folder.mkdir()
+        with open(folder / "episodes.jsonl", "w") as handle:
+            for k, outcome in enumerate(outcomes):
+                handle.write(json.dumps(rec(name, outcome, k)) + "\n")
+    out = tmp_path / "merged"
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "warehouse_mj.cli",
+            "eval",
+            "--compare",
+            str(tmp_path / "nominal"),
+            str(tmp_path / "reality_gap"),
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["rows"]) == 2
+    gap = summary["reality_gap"][0]
+    assert gap["randomization"] == "reality_gap"
+    assert gap["success_rate"] == pytest.approx(-0.3) and gap["collision_rate"] == pytest.approx(0.3)
+    assert "Reality gap" in (out / "table.md").read_text()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["eval", "--policy", "nonsense", "--out", "OUT"],
+        ["eval", "--policy", "missing.pt", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--episodes", "0", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--density", "low,rush", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--randomization", "chaos", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--seed", "-1", "--out", "OUT"],
+        ["eval", "--compare", "NOWHERE", "--out", "OUT"],
+        ["eval", "--out", "OUT"],
+    ],
+)
+def test_eval_bad_arguments(tmp_path, args):
+    args = [str(tmp_path / a) if a in ("OUT", "NOWHERE") else a for a in args]
+    result = subprocess.run([sys.executable, "-m", "warehouse_mj.cli", *args], capture_output=True, text=True)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert not (tmp_path / "OUT" / "episodes.jsonl").exists()
+
+
+def test_pursuit_is_a_usable_stand_in():
+    assert callable(pursuit_actions)

@@ -1,0 +1,123 @@
+"""``warehouse-mj eval``: a policy over the seeded episode set, or ``--compare`` of finished runs."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+DENSITY_CHOICES = ("none", "low", "medium", "high")
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid positive integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def _non_negative(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid non-negative integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def _densities(text: str) -> tuple[str, ...]:
+    names = tuple(d.strip() for d in text.split(",") if d.strip())
+    bad = [d for d in names if d not in DENSITY_CHOICES]
+    if not names or bad:
+        raise argparse.ArgumentTypeError(
+            f"densities must be a comma list of {', '.join(DENSITY_CHOICES)}, got {text!r}"
+        )
+    return tuple(dict.fromkeys(names))
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``warehouse-mj eval``."""
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument("--policy", help="dwa, a training checkpoint (.pt) or an exported ONNX policy (.onnx)")
+    what.add_argument("--compare", nargs="+", type=Path, metavar="DIR", help="merge finished evaluation folders")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for episodes.jsonl and reports")
+    parser.add_argument("--episodes", type=_positive, default=1000, help="episodes per density (default: %(default)s)")
+    parser.add_argument(
+        "--density",
+        type=_densities,
+        default=("low", "medium", "high"),
+        help="comma list of densities (default: low,medium,high)",
+    )
+    parser.add_argument(
+        "--randomization",
+        default="nominal",
+        help="randomization preset (none, nominal, sim2real, reality_gap) or YAML file",
+    )
+    parser.add_argument("--seed", type=_non_negative, default=0, help="evaluation seed (default: %(default)s)")
+    parser.add_argument("--resume", action="store_true", help="finish an interrupted run in --out")
+    parser.add_argument(
+        "--workers", type=_positive, default=os.cpu_count() or 1, help="worker processes (default: the CPU count)"
+    )
+    parser.add_argument("--envs-per-worker", type=_positive, default=16, help="environments per worker batch")
+    parser.add_argument("--preset", default="medium", help="layout preset of the evaluation layouts")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run or merge evaluations and write summary.json, table.md and plots/."""
+    from warehouse_mj.errors import UserError
+    from warehouse_mj.evaluation.report import write_report
+    from warehouse_mj.evaluation.runner import EPISODES_FILE, EvalSpec, read_episodes, run_evaluation
+
+    if args.compare:
+        records = []
+        for folder in args.compare:
+            path = folder / EPISODES_FILE
+            if not path.is_file():
+                raise UserError(f"--compare {folder}: no {EPISODES_FILE} there")
+            records += read_episodes(path)
+        if not records:
+            raise UserError("--compare: the folders hold no episodes")
+        args.out.mkdir(parents=True, exist_ok=True)
+        rows = write_report(records, args.out)
+        print(f"merged {len(records)} episodes of {len(args.compare)} runs into {args.out}/ ({len(rows)} rows)")
+        print((args.out / "table.md").read_text())
+        return 0
+    _check_inputs(args)
+    spec = EvalSpec(
+        policy=args.policy,
+        episodes=args.episodes,
+        densities=args.density,
+        randomization=args.randomization,
+        seed=args.seed,
+        layout_preset=args.preset,
+        envs_per_worker=args.envs_per_worker,
+    )
+    import time
+
+    start = time.perf_counter()
+    path = run_evaluation(spec, args.out, resume=args.resume, workers=args.workers, progress=not args.no_progress)
+    elapsed = time.perf_counter() - start
+    records = read_episodes(path)
+    write_report(records, args.out)
+    print(f"{len(records)} episodes in {path} ({elapsed:.0f} s this run); reports in {args.out}/")
+    print((args.out / "table.md").read_text())
+    return 0
+
+
+def _check_inputs(args: argparse.Namespace) -> None:
+    """Fail fast, in the parent, on a bad policy, preset or randomization file: nothing is written."""
+    from warehouse_mj.env.config import EnvConfig
+    from warehouse_mj.layout import preset
+    from warehouse_mj.policies import load_policy
+    from warehouse_mj.randomization import RandomizationPreset
+    from warehouse_mj.robot import load_robot_spec
+
+    preset(args.preset)
+    RandomizationPreset.load(args.randomization)
+    EnvConfig(layout_preset=args.preset, randomization=args.randomization).validate("eval")
+    load_policy(args.policy, 1, load_robot_spec(), 0.1)

@@ -1,0 +1,256 @@
+"""Run a policy over a seeded episode set in parallel worker processes, one JSONL line per episode.
+
+Work is cut into tasks of up to TASK_EPISODES episodes that share a layout and a density; each
+worker process builds one batched environment per task (one MuJoCo thread, since the workers
+already fill the cores), runs its episodes in the batch's slots, feeding a slot its next
+episode as soon as one ends, and returns the records. The parent appends every record to
+``episodes.jsonl`` as it arrives (flushed and fsynced), so an interrupted run keeps every
+finished episode and ``resume`` skips them.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from warehouse_mj.env.batched import WarehouseNavBatch
+from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.errors import UserError
+from warehouse_mj.evaluation.episodes import EvalEpisode, episode_config, episode_set
+from warehouse_mj.evaluation.metrics import heading_oscillations
+
+EPISODES_FILE = "episodes.jsonl"
+TASK_EPISODES = 50
+_DECIMALS = 3
+
+
+@dataclass(frozen=True)
+class EvalSpec:
+    """What one evaluation run is: the policy, the episode sets and the environment around them."""
+
+    policy: str  # "dwa", a .pt checkpoint or an .onnx file
+    episodes: int
+    densities: tuple[str, ...]
+    randomization: str
+    seed: int
+    layout_preset: str = "medium"
+    envs_per_worker: int = 16
+
+    @property
+    def policy_name(self) -> str:
+        """Short name for tables: dwa, or the file's stem."""
+        return self.policy if self.policy == "dwa" else Path(self.policy).stem
+
+    @property
+    def randomization_name(self) -> str:
+        """The preset's name, or the file's stem."""
+        return Path(self.randomization).stem
+
+
+@dataclass(frozen=True)
+class Task:
+    """Episodes of one layout and density, run by one worker in one batched environment."""
+
+    spec: EvalSpec
+    episodes: tuple[EvalEpisode, ...]
+
+
+def plan_tasks(spec: EvalSpec, done: set[tuple[str, int]]) -> list[Task]:
+    """The tasks covering every episode not yet in ``done`` ((density, number) keys)."""
+    tasks = []
+    for density in spec.densities:
+        by_layout: dict[int, list[EvalEpisode]] = {}
+        for episode in episode_set(spec.seed, density, spec.episodes):
+            if episode.key not in done:
+                by_layout.setdefault(episode.layout_seed, []).append(episode)
+        for episodes in by_layout.values():
+            for start in range(0, len(episodes), TASK_EPISODES):
+                tasks.append(Task(spec, tuple(episodes[start : start + TASK_EPISODES])))
+    return tasks
+
+
+def _round(values: np.ndarray) -> list:
+    return np.round(values, _DECIMALS).tolist()
+
+
+def run_task(task: Task) -> list[dict]:
+    """Run one task's episodes (in a worker process) and return their records."""
+    from warehouse_mj.policies import load_policy
+
+    spec = task.spec
+    first = task.episodes[0]
+    base = EnvConfig(layout_preset=spec.layout_preset, randomization=spec.randomization, threads=1)
+    config = episode_config(base, first, spec.seed)
+    slots = min(spec.envs_per_worker, len(task.episodes))
+    env = WarehouseNavBatch(config, num_envs=slots, auto_reset=False)
+    policy = load_policy(spec.policy, slots, env.robot, env.control_period_s)
+    queue = list(task.episodes)
+    running: list[EvalEpisode | None] = [None] * slots
+    rows: list[list[list[float]]] = [[] for _ in range(slots)]
+    records = []
+
+    def start(slot_ids: list[int]) -> None:
+        chosen = [queue.pop(0) for _ in slot_ids]
+        env.reset_envs(np.array(slot_ids), np.array([e.episode_index for e in chosen]))
+        for slot, episode in zip(slot_ids, chosen, strict=True):
+            running[slot] = episode
+            rows[slot] = [_row(env, slot, 0.0)]
+        mask = np.zeros(slots, dtype=bool)
+        mask[slot_ids] = True
+        policy.reset(mask)
+
+    start(list(range(slots)))
+    obs = env.observation()
+    while any(r is not None for r in running):
+        actions = policy.act(obs)
+        obs, *_, info = env.step(actions)
+        for slot in range(slots):
+            if running[slot] is not None:
+                rows[slot].append(_row(env, slot, float(info["time_s"][slot])))
+        finished = {e["env"]: e for e in info.get("episodes", ())}
+        refill = []
+        for slot, summary in finished.items():
+            episode = running[slot]
+            if episode is None:
+                continue
+            records.append(_record(spec, episode, summary, rows[slot], env.control_period_s))
+            running[slot] = None
+            if queue:
+                refill.append(slot)
+        if refill:
+            start(refill)
+            obs = env.observation()
+    env.close()
+    return records
+
+
+def _row(env: WarehouseNavBatch, slot: int, t: float) -> list[float]:
+    """[t, x, y, yaw, v, w, clearance] of one environment now (odometry speeds, ground-truth clearance)."""
+    return [
+        t,
+        env.xy[slot, 0],
+        env.xy[slot, 1],
+        env.yaw[slot],
+        env.speed[slot],
+        env.yaw_rate[slot],
+        min(env.clearance_m[slot], 99.0),
+    ]
+
+
+def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list[float]], dt: float) -> dict:
+    outcome = summary["outcome"]
+    trajectory = np.array(rows)
+    return {
+        "policy": spec.policy_name,
+        "policy_spec": spec.policy,
+        "randomization_preset": spec.randomization_name,
+        "density": episode.density,
+        "episode": episode.number,
+        "seed": spec.seed,
+        "layout_seed": episode.layout_seed,
+        "layout_preset": spec.layout_preset,
+        "env_episode_index": episode.episode_index,
+        "outcome": "timeout" if outcome == "fault" else outcome,
+        "fault": outcome == "fault",
+        "time_s": round(summary["time_s"], _DECIMALS),
+        "near_misses": summary["near_misses"],
+        "min_clearance_m": round(min(summary["min_clearance_m"], 99.0), _DECIMALS),
+        "path_length_m": round(summary["path_length_m"], _DECIMALS),
+        "route_length_m": round(summary["route_length_m"], _DECIMALS),
+        "smoothness_mean_abs_yaw_accel_radps2": round(summary["mean_abs_yaw_accel_radps2"], _DECIMALS),
+        "heading_oscillations": heading_oscillations(trajectory[:, 5]),
+        "start": summary["start"],
+        "goal": summary["goal"],
+        "randomization": {k: round(v, 6) for k, v in summary["randomization"].items()},
+        "trajectory": _round(trajectory),
+    }
+
+
+# ----- the episodes file -------------------------------------------------------------------------
+def read_episodes(path: Path) -> list[dict]:
+    """Records of an episodes.jsonl; a torn last line (an interrupted write) is ignored."""
+    records = []
+    try:
+        lines = Path(path).read_text().splitlines()
+    except FileNotFoundError:
+        return []
+    for number, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            if number == len(lines) - 1:
+                break
+            raise UserError(f"{path}: line {number + 1} is not JSON") from None
+    return records
+
+
+def _append(handle, record: dict) -> None:
+    handle.write(json.dumps(record, separators=(",", ":")) + "\n")
+    handle.flush()
+    os.fsync(handle.fileno())
+
+
+def _truncate_torn_line(path: Path) -> None:
+    """Drop a last line without its newline (an interrupted append) before appending more."""
+    if not path.exists():
+        return
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        keep = data.rfind(b"\n") + 1
+        with open(path, "r+b") as handle:
+            handle.truncate(keep)
+
+
+def run_evaluation(spec: EvalSpec, out_dir: Path, resume: bool, workers: int, progress: bool = True) -> Path:
+    """Run (or finish) an evaluation into out_dir/episodes.jsonl; returns its path."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UserError(f"--out {out_dir} exists and is not a folder")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / EPISODES_FILE
+    existing = read_episodes(path)
+    mine = [
+        r for r in existing if r["policy"] == spec.policy_name and r["randomization_preset"] == spec.randomization_name
+    ]
+    if existing and not resume:
+        raise UserError(f"{path} already holds {len(existing)} episodes: pass --resume to finish it, or another --out")
+    if resume and any(r["seed"] != spec.seed for r in mine):
+        raise UserError(f"{path} was made with another --seed; resume with the same seed")
+    done = {(r["density"], r["episode"]) for r in mine}
+    tasks = plan_tasks(spec, done)
+    total = sum(len(t.episodes) for t in tasks)
+    _truncate_torn_line(path)
+    with open(path, "a") as handle:
+        for record in _results(tasks, workers, total, progress):
+            _append(handle, record)
+    return path
+
+
+def _results(tasks: list[Task], workers: int, total: int, progress: bool) -> Iterator[dict]:
+    """Records as tasks finish, from a pool of worker processes (or in-process for one worker)."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="episode", disable=not progress or total == 0, dynamic_ncols=True)
+    try:
+        if workers <= 1 or len(tasks) <= 1:
+            for task in tasks:
+                for record in run_task(task):
+                    bar.update(1)
+                    yield record
+            return
+        context = mp.get_context("spawn")
+        with context.Pool(processes=min(workers, len(tasks))) as pool:
+            for records in pool.imap_unordered(run_task, tasks):
+                for record in records:
+                    bar.update(1)
+                    yield record
+    finally:
+        bar.close()
