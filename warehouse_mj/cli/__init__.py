@@ -17,6 +17,7 @@ from warehouse_mj.errors import UserError
 COMMANDS: dict[str, tuple[str, str]] = {
     "layout": ("warehouse_mj.cli.layout", "generate a warehouse layout: MJCF, layout.json and map.png"),
     "bench": ("warehouse_mj.cli.bench", "measure environment throughput against the no-Python MuJoCo reference"),
+    "render": ("warehouse_mj.cli.render", "render an evaluation episode to an H.264 MP4 with near-miss overlays"),
     "eval": ("warehouse_mj.cli.eval", "evaluate a policy (dwa, checkpoint, ONNX) on the seeded episode set"),
 }
 

@@ -103,7 +103,7 @@ def build_spec(layout: Layout, robot: RobotSpec, start: Pose | None = None) -> m
     spec.worldbody.add_geom(
         name=assets.FLOOR_GEOM,
         type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.5 * (xmax - xmin), 0.5 * (ymax - ymin), 0.05],
+        size=[0.5 * (xmax - xmin), 0.5 * (ymax - ymin), 1.0],  # z: render grid spacing (m)
         pos=[cx, cy, 0.0],
         material="floor",
         contype=ref.contype,
