@@ -519,11 +519,11 @@ class NearMissMonitor:
         idx = nearest[:, None] + self._offsets
         outside = None if self._wraps else (idx < 0) | (idx >= self.num_beams)
         flat = self._beam_table[idx + self._table_zero] + self._row_base
-        win_r = np.take(r, flat).astype(float)
+        win_r = np.take(r, flat)
         if outside is not None:
             win_r[outside] = _FAR_M
-        win_x = np.take(x, flat).astype(float)
-        win_y = np.take(y, flat).astype(float)
+        win_x = np.take(x, flat)
+        win_y = np.take(y, flat)
         h = self._half_width
         star_x, star_y = win_x[:, h], win_y[:, h]
         clear_min = _clearance_xy(star_x, star_y, hx, hy)
