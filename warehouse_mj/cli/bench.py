@@ -7,28 +7,20 @@ import json
 import os
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import positive_int
+
 DENSITIES = ("none", "low", "medium", "high")
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid positive integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``warehouse-mj bench``."""
-    parser.add_argument("--envs", type=_positive, default=64, help="largest batch size (default: %(default)s)")
+    parser.add_argument("--envs", type=positive_int, default=64, help="largest batch size (default: %(default)s)")
     parser.add_argument(
         "--density", choices=DENSITIES, default="medium", help="obstacle density (default: %(default)s)"
     )
     parser.add_argument("--preset", default="medium", help="layout preset (default: %(default)s)")
     parser.add_argument("--randomization", default="nominal", help="randomization preset or YAML file")
-    parser.add_argument("--steps", type=_positive, default=200, help="control steps per timing at 16+ envs")
+    parser.add_argument("--steps", type=positive_int, default=200, help="control steps per timing at 16+ envs")
     parser.add_argument("--threads", type=int, default=0, help="MuJoCo threads (0: all CPUs)")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the result to FILE")
 

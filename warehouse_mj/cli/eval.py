@@ -6,37 +6,9 @@ import argparse
 import os
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import choice_list, non_negative_int, positive_int
+
 DENSITY_CHOICES = ("none", "low", "medium", "high")
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid positive integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
-
-
-def _non_negative(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid non-negative integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
-
-
-def _densities(text: str) -> tuple[str, ...]:
-    names = tuple(d.strip() for d in text.split(",") if d.strip())
-    bad = [d for d in names if d not in DENSITY_CHOICES]
-    if not names or bad:
-        raise argparse.ArgumentTypeError(
-            f"densities must be a comma list of {', '.join(DENSITY_CHOICES)}, got {text!r}"
-        )
-    return tuple(dict.fromkeys(names))
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -45,10 +17,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     what.add_argument("--policy", help="dwa, a training checkpoint (.pt) or an exported ONNX policy (.onnx)")
     what.add_argument("--compare", nargs="+", type=Path, metavar="DIR", help="merge finished evaluation folders")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for episodes.jsonl and reports")
-    parser.add_argument("--episodes", type=_positive, default=1000, help="episodes per density (default: %(default)s)")
+    parser.add_argument(
+        "--episodes", type=positive_int, default=1000, help="episodes per density (default: %(default)s)"
+    )
     parser.add_argument(
         "--density",
-        type=_densities,
+        type=choice_list(DENSITY_CHOICES),
         default=("low", "medium", "high"),
         help="comma list of densities (default: low,medium,high)",
     )
@@ -57,12 +31,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="nominal",
         help="randomization preset (none, nominal, sim2real, reality_gap) or YAML file",
     )
-    parser.add_argument("--seed", type=_non_negative, default=0, help="evaluation seed (default: %(default)s)")
+    parser.add_argument("--seed", type=non_negative_int, default=0, help="evaluation seed (default: %(default)s)")
     parser.add_argument("--resume", action="store_true", help="finish an interrupted run in --out")
     parser.add_argument(
-        "--workers", type=_positive, default=os.cpu_count() or 1, help="worker processes (default: the CPU count)"
+        "--workers", type=positive_int, default=os.cpu_count() or 1, help="worker processes (default: the CPU count)"
     )
-    parser.add_argument("--envs-per-worker", type=_positive, default=16, help="environments per worker batch")
+    parser.add_argument("--envs-per-worker", type=positive_int, default=16, help="environments per worker batch")
     parser.add_argument("--preset", default="medium", help="layout preset of the evaluation layouts")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 

@@ -16,6 +16,7 @@ import re
 import tempfile
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import non_negative_int, positive_int, positive_seconds
 from warehouse_mj.layout.params import PRESETS
 
 DENSITIES = ("none", "low", "medium", "high")
@@ -41,33 +42,6 @@ def parse_size(text: str) -> tuple[int, int]:
     return width, height
 
 
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid non-negative integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    value = _non_negative_int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid number of seconds: {text!r}") from None
-    if not math.isfinite(value) or value <= 0.0:
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
-    return value
-
-
 def _mp4(text: str) -> Path:
     path = Path(text)
     if path.suffix.lower() != ".mp4" or not path.stem:
@@ -81,14 +55,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--policy", required=True, help="'dwa', a training checkpoint (.pt) or an exported policy (.onnx)"
     )
     parser.add_argument(
-        "--seed", type=_non_negative_int, required=True, help="evaluation seed: the same episodes as `eval --seed`"
+        "--seed", type=non_negative_int, required=True, help="evaluation seed: the same episodes as `eval --seed`"
     )
     parser.add_argument("--density", choices=DENSITIES, default="high", help="obstacle density (default: %(default)s)")
     parser.add_argument(
-        "--episode", type=_non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
+        "--episode", type=non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
     )
     parser.add_argument(
-        "--seconds", type=_seconds, default=None, metavar="T", help="cap the video at T s (default: the whole episode)"
+        "--seconds",
+        type=positive_seconds,
+        default=None,
+        metavar="T",
+        help="cap the video at T s (default: the whole episode)",
     )
     parser.add_argument(
         "--camera", choices=CAMERAS, default="follow", help="behind the robot or over the floor (default: follow)"
@@ -106,7 +84,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--ray-stride",
-        type=_positive_int,
+        type=positive_int,
         default=2,
         metavar="N",
         help="draw every Nth lidar beam (default: 2, 180 of 360 rays; 1 draws all at a cost)",

@@ -94,6 +94,14 @@ def yaw_of(quat_wxyz: np.ndarray) -> np.ndarray:
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
+def action_bounds(robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of the action (v, w): forward motion only (Table 1), the robot's turn-rate limit."""
+    return (
+        np.array([0.0, -robot.max_angular_speed_radps]),
+        np.array([robot.max_linear_speed_mps, robot.max_angular_speed_radps]),
+    )
+
+
 def load_layouts(config: EnvConfig, robot: RobotSpec) -> list[Layout]:
     """The layouts the config names: one from layout_dir, or one per layout seed of the preset."""
     if config.layout_dir is not None:
@@ -475,7 +483,10 @@ class WarehouseNavBatch:
         self.speed = np.zeros(n)
         self.yaw_rate = np.zeros(n)
         self.clearance_m = np.full(n, np.inf)
+        # Auto-reset numbers episodes next_episode, next_episode + stride, ...: a process-parallel
+        # batch gives each worker its own offset and the worker count as stride (env/parallel.py).
         self.next_episode = 0
+        self.episode_stride = 1
         self.fault_count = 0
         self.episodes_started = 0
 
@@ -483,12 +494,12 @@ class WarehouseNavBatch:
     @property
     def action_low(self) -> np.ndarray:
         """Lower bounds of (v, w): the robot moves forward only (Table 1: 0-1.5 m/s)."""
-        return np.array([0.0, -self.robot.max_angular_speed_radps])
+        return action_bounds(self.robot)[0]
 
     @property
     def action_high(self) -> np.ndarray:
         """Upper bounds of (v, w)."""
-        return np.array([self.robot.max_linear_speed_mps, self.robot.max_angular_speed_radps])
+        return action_bounds(self.robot)[1]
 
     # ----- reset -------------------------------------------------------------------------------
     def reset(self, episode_indices: np.ndarray | None = None) -> dict[str, np.ndarray]:
@@ -672,8 +683,9 @@ class WarehouseNavBatch:
             info["episodes"] = self._finish(done, collided, success, timeout, faulted)
             self.fault_count += int(faulted.sum())
             if self.auto_reset:
-                new = np.arange(self.next_episode, self.next_episode + len(done))
-                self.next_episode += len(done)
+                stride = self.episode_stride
+                new = self.next_episode + stride * np.arange(len(done))
+                self.next_episode += stride * len(done)
                 self.reset_envs(done, new)
         info["faults_total"] = self.fault_count
         return self.observation(), reward, terminated, truncated, info

@@ -1,0 +1,274 @@
+"""N environments split over worker processes: every core runs physics and Python.
+
+A WarehouseNavBatch steps its physics in MuJoCo's C threads, but its per-step Python (obstacle
+simulation, near-miss monitor, route follower, rewards) runs on one core while the others wait.
+``ParallelNavBatch`` gives each worker process a contiguous block of environments as its own
+single-threaded WarehouseNavBatch, so the Python of one block runs while another block's
+physics does: the Python leaves the critical path instead of adding to it. Actions and
+observations travel through shared memory; each step's small info dict through a pipe.
+
+Same interface as WarehouseNavBatch for stepping (reset, step, observation, close, proprio,
+scan_stack, action bounds). Episode k is the same episode whichever process runs it; auto-reset
+numbers a worker's episodes with the worker count as stride, so they never collide.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+import traceback
+from multiprocessing import shared_memory
+
+import numpy as np
+
+from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK, WarehouseNavBatch, action_bounds
+from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.errors import UserError
+from warehouse_mj.robot import load_robot_spec
+
+# per-environment arrays in the shared block, in order
+_FIELDS = (
+    ("actions", (2,), np.float64),
+    ("scan", (SCAN_STACK, None), np.float32),
+    ("proprio", (PROPRIO_DIM,), np.float32),
+    ("reward", (), np.float64),
+    ("terminated", (), np.bool_),
+    ("truncated", (), np.bool_),
+)
+
+
+def _layout(num_envs: int, beams: int) -> tuple[dict[str, tuple[int, tuple[int, ...], np.dtype]], int]:
+    """Offsets, shapes and dtypes of the shared arrays, and the block's size in bytes."""
+    out, offset = {}, 0
+    for name, shape, dtype in _FIELDS:
+        full = (num_envs, *(beams if s is None else s for s in shape))
+        dtype = np.dtype(dtype)
+        offset = -(-offset // 8) * 8
+        out[name] = (offset, full, dtype)
+        offset += int(np.prod(full)) * dtype.itemsize
+    return out, offset
+
+
+def _views(buffer, layout) -> dict[str, np.ndarray]:
+    return {
+        name: np.ndarray(shape, dtype=dtype, buffer=buffer, offset=offset)
+        for name, (offset, shape, dtype) in layout.items()
+    }
+
+
+def _lean_info(info: dict, start: int) -> dict:
+    """What the parent merges: per-environment arrays, and episode summaries with global ids."""
+    out = {k: v for k, v in info.items() if k not in ("episodes", "done_ids", "final_obs")}
+    if "episodes" in info:
+        out["episodes"] = [dict(e, env=e["env"] + start) for e in info["episodes"]]
+        out["done_ids"] = info["done_ids"] + start
+        out["final_obs"] = info["final_obs"]
+    return out
+
+
+def _worker(
+    conn,
+    shm_name: str,
+    config: EnvConfig,
+    start: int,
+    stop: int,
+    num_envs: int,
+    index: int,
+    workers: int,
+    auto_reset: bool,
+) -> None:
+    """One worker: a single-threaded WarehouseNavBatch over environments [start, stop)."""
+    shm = None
+    try:
+        shm = shared_memory.SharedMemory(name=shm_name)
+        env = WarehouseNavBatch(config.replace(threads=1), stop - start, auto_reset=auto_reset)
+        env.next_episode = num_envs + index
+        env.episode_stride = workers
+        views = _views(shm.buf, _layout(num_envs, env.robot.lidar_beams)[0])
+        rows = slice(start, stop)
+
+        def publish(reward=None, terminated=None, truncated=None) -> None:
+            views["scan"][rows] = env.scan_stack
+            views["proprio"][rows] = env.proprio
+            if reward is not None:
+                views["reward"][rows] = reward
+                views["terminated"][rows] = terminated
+                views["truncated"][rows] = truncated
+
+        conn.send(("ready", None))
+        while True:
+            command = conn.recv()
+            if command == "reset":
+                env.reset(np.arange(start, stop))
+                publish()
+                conn.send(("ok", None))
+            elif command == "step":
+                _, reward, terminated, truncated, info = env.step(views["actions"][rows].copy())
+                publish(reward, terminated, truncated)
+                conn.send(("ok", _lean_info(info, start)))
+            elif command == "close":
+                env.close()
+                conn.send(("ok", None))
+                return
+    except UserError as error:
+        conn.send(("user_error", str(error)))
+    except Exception:  # reported to the parent, which raises it
+        conn.send(("error", traceback.format_exc()))
+    finally:
+        del shm
+
+
+class ParallelNavBatch:
+    """WarehouseNavBatch's stepping interface over ``workers`` processes (default: the CPU count)."""
+
+    def __init__(
+        self, config: EnvConfig | None = None, num_envs: int = 1, workers: int | None = None, auto_reset: bool = True
+    ) -> None:
+        config = config or EnvConfig()
+        config.validate()
+        if not isinstance(num_envs, int) or num_envs < 1:
+            raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
+        self.config = config
+        self.num_envs = num_envs
+        self.robot = load_robot_spec()
+        self.control_period_s = 1.0 / config.control_hz
+        workers = max(1, min(workers or os.cpu_count() or 1, num_envs))
+        bounds = np.linspace(0, num_envs, workers + 1).round().astype(int)
+        layout, size = _layout(num_envs, self.robot.lidar_beams)
+        self._shm = shared_memory.SharedMemory(create=True, size=max(size, 1))
+        self._views = _views(self._shm.buf, layout)
+        context = mp.get_context("spawn")
+        self._conns, self._procs = [], []
+        self._closed = False
+        try:
+            for w in range(workers):
+                parent, child = context.Pipe()
+                proc = context.Process(
+                    target=_worker,
+                    args=(
+                        child,
+                        self._shm.name,
+                        config,
+                        int(bounds[w]),
+                        int(bounds[w + 1]),
+                        num_envs,
+                        w,
+                        workers,
+                        auto_reset,
+                    ),
+                    daemon=True,
+                )
+                proc.start()
+                self._conns.append(parent)
+                self._procs.append(proc)
+            self._gather()
+        except BaseException:
+            self.close()
+            raise
+
+    # ----- the WarehouseNavBatch interface ---------------------------------------------------
+    @property
+    def action_low(self) -> np.ndarray:
+        """Lower bounds of (v, w)."""
+        return action_bounds(self.robot)[0]
+
+    @property
+    def action_high(self) -> np.ndarray:
+        """Upper bounds of (v, w)."""
+        return action_bounds(self.robot)[1]
+
+    @property
+    def scan_stack(self) -> np.ndarray:
+        """(N, 3, B) current scans, a live view (copy it to keep it)."""
+        return self._views["scan"]
+
+    @property
+    def proprio(self) -> np.ndarray:
+        """(N, 4) current proprioception, a live view."""
+        return self._views["proprio"]
+
+    def observation(self) -> dict[str, np.ndarray]:
+        """The current observation of every environment (copies)."""
+        return {"scan": self._views["scan"].copy(), "proprio": self._views["proprio"].copy()}
+
+    def reset(self) -> dict[str, np.ndarray]:
+        """Start episodes 0..N-1 (environment i runs episode i)."""
+        for conn in self._conns:
+            conn.send("reset")
+        self._gather()
+        return self.observation()
+
+    def step(self, actions: np.ndarray):
+        """Advance every environment one control period (see WarehouseNavBatch.step)."""
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != (self.num_envs, 2):
+            raise UserError(f"actions must have shape ({self.num_envs}, 2), got {actions.shape}")
+        self._views["actions"][:] = actions
+        for conn in self._conns:
+            conn.send("step")
+        infos = self._gather()
+        views = self._views
+        return (
+            self.observation(),
+            views["reward"].copy(),
+            views["terminated"].copy(),
+            views["truncated"].copy(),
+            _merge(infos),
+        )
+
+    def close(self) -> None:
+        """Stop the workers and free the shared memory."""
+        if self._closed:
+            return
+        self._closed = True
+        for conn, proc in zip(self._conns, self._procs, strict=False):
+            try:
+                if proc.is_alive():
+                    conn.send("close")
+                    conn.recv()
+            except (EOFError, OSError, BrokenPipeError):
+                pass
+            proc.join(timeout=5)
+            if proc.is_alive():
+                proc.terminate()
+        self._shm.close()
+        self._shm.unlink()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):  # interpreter shutdown: nothing left to free safely
+            self.close()
+
+    def _gather(self) -> list:
+        """Each worker's answer, in order; a worker's failure is raised here."""
+        answers = []
+        for conn in self._conns:
+            try:
+                status, payload = conn.recv()
+            except EOFError:
+                raise RuntimeError("an environment worker process died") from None
+            if status == "user_error":
+                raise UserError(payload)
+            if status == "error":
+                raise RuntimeError(f"an environment worker failed:\n{payload}")
+            answers.append(payload)
+        return answers
+
+
+def _merge(infos: list[dict]) -> dict:
+    """Concatenate the workers' per-environment info arrays, in environment order."""
+    out: dict = {}
+    for key, value in infos[0].items():
+        if key in ("episodes", "done_ids", "final_obs", "faults_total"):
+            continue
+        if isinstance(value, dict):
+            out[key] = {k: np.concatenate([i[key][k] for i in infos]) for k in value}
+        elif isinstance(value, np.ndarray):
+            out[key] = np.concatenate([i[key] for i in infos])
+    out["faults_total"] = sum(i["faults_total"] for i in infos)
+    finished = [i for i in infos if "episodes" in i]
+    if finished:
+        out["episodes"] = [e for i in finished for e in i["episodes"]]
+        out["done_ids"] = np.concatenate([i["done_ids"] for i in finished])
+        out["final_obs"] = {k: np.concatenate([i["final_obs"][k] for i in finished]) for k in ("scan", "proprio")}
+    return out
