@@ -7,9 +7,12 @@ controller. The reference takes the same compiled scene in the same state and ru
 computed every control period by its periodic rangefinders, the same contacts and sensors.
 Ours over the reference is the share of the machine the environment leaves to the physics.
 
-The machines are shared and noisy, so the environment and the reference are timed in
-alternating rounds on one batch (the reference's state is restored after each round) and
-the ratio is taken of the medians.
+Batches of several environments run as ``ParallelNavBatch`` over ``processes`` worker
+processes (each a single-threaded WarehouseNavBatch), so that every core runs physics and
+Python; ``processes=1`` measures the single-process batch. The reference runs on a
+single-process batch of the same configuration, stepped into a representative state, on all
+cores. The machines are shared and noisy, so environment and reference are timed in alternating
+rounds (the reference's state is restored after each) and the ratio is taken of the medians.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import numpy as np
 
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.env.parallel import ParallelNavBatch
 
 
 def pursuit_actions(env: WarehouseNavBatch) -> np.ndarray:
@@ -39,7 +43,7 @@ def pursuit_actions(env: WarehouseNavBatch) -> np.ndarray:
     return np.stack([v, w], axis=1)
 
 
-def _time_env(env: WarehouseNavBatch, steps: int, outcomes: dict[str, int]) -> float:
+def _time_env(env: WarehouseNavBatch | ParallelNavBatch, steps: int, outcomes: dict[str, int]) -> float:
     """Seconds spent in ``env.step`` over ``steps`` control steps."""
     elapsed = 0.0
     for _ in range(steps):
@@ -66,48 +70,72 @@ def _time_reference(env: WarehouseNavBatch, steps: int) -> float:
     return elapsed
 
 
-def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_reference: bool) -> dict:
+def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_reference: bool, processes: int) -> dict:
     """Env-steps/s of one batch size (and of the reference), medians over alternating rounds."""
-    env = WarehouseNavBatch(config, num_envs)
-    env.reset()
-    outcomes: dict[str, int] = {}
-    _time_env(env, 10, outcomes)
-    ours, reference = [], []
-    for _ in range(rounds):
-        ours.append(num_envs * steps / _time_env(env, steps, outcomes))
+    parallel = processes > 1 and num_envs > 1
+    env = ParallelNavBatch(config, num_envs, workers=processes) if parallel else WarehouseNavBatch(config, num_envs)
+    reference_env = None
+    try:
+        env.reset()
+        outcomes: dict[str, int] = {}
+        _time_env(env, 10, outcomes)
         if with_reference:
-            reference.append(num_envs * steps / _time_reference(env, steps))
-    world = env.worlds[0]
-    result = {
-        "env_steps_per_s": statistics.median(ours),
-        "reference_env_steps_per_s": statistics.median(reference) if reference else None,
-        "outcomes": outcomes,
+            reference_env = WarehouseNavBatch(config, num_envs) if parallel else env
+            if parallel:
+                reference_env.reset()
+                _time_env(reference_env, 10, {})
+        ours, reference = [], []
+        for _ in range(rounds):
+            ours.append(num_envs * steps / _time_env(env, steps, outcomes))
+            if reference_env is not None:
+                reference.append(num_envs * steps / _time_reference(reference_env, steps))
+        return {
+            "env_steps_per_s": statistics.median(ours),
+            "reference_env_steps_per_s": statistics.median(reference) if reference else None,
+            "processes": processes if parallel else 1,
+            "outcomes": outcomes,
+        }
+    finally:
+        env.close()
+        if reference_env is not None and reference_env is not env:
+            reference_env.close()
+
+
+def scene_details(config: EnvConfig) -> dict:
+    """Counts and sizes of the benchmarked scene, from a one-environment batch."""
+    probe = WarehouseNavBatch(config, 1)
+    world = probe.worlds[0]
+    details = {
         "people": world.counts.people,
         "agvs": int(sum(world.counts.agvs_per_track)),
         "debris": world.counts.debris,
         "geoms": int(world.model.ngeom),
         "substeps": world.substeps,
         "timestep_s": world.timestep_s,
-        "beams": env.robot.lidar_beams,
+        "beams": probe.robot.lidar_beams,
     }
-    env.close()
-    return result
+    probe.close()
+    return details
 
 
-def run_bench(config: EnvConfig, env_counts: tuple[int, ...], steps: int, reference_envs: int, rounds: int = 5) -> dict:
+def run_bench(
+    config: EnvConfig, env_counts: tuple[int, ...], steps: int, reference_envs: int, processes: int, rounds: int = 5
+) -> dict:
     """The benchmark's JSON document (see ``warehouse-mj bench --help``)."""
     result: dict = {"env_steps_per_s": {}, "details": {}}
     for n in env_counts:
         with_reference = n == reference_envs
         # small batches run more steps so that every timing covers a similar amount of work
-        measured = bench(config, n, max(10, steps * 16 // max(n, 16)), rounds if with_reference else 3, with_reference)
+        measured = bench(
+            config, n, max(10, steps * 16 // max(n, 16)), rounds if with_reference else 3, with_reference, processes
+        )
         result["env_steps_per_s"][str(n)] = round(measured.pop("env_steps_per_s"), 1)
         reference = measured.pop("reference_env_steps_per_s")
         if with_reference:
             result["reference_env_steps_per_s"] = round(reference, 1)
             result["ratio"] = round(result["env_steps_per_s"][str(n)] / reference, 3)
         result["details"][str(n)] = measured
-    detail = result["details"][str(reference_envs)]
+    detail = scene_details(config)
     result["settings"] = {
         "density": config.density,
         "layout_preset": config.layout_preset,
@@ -117,6 +145,7 @@ def run_bench(config: EnvConfig, env_counts: tuple[int, ...], steps: int, refere
         "timestep_s": detail["timestep_s"],
         "beams": detail["beams"],
         "threads": config.threads,
+        "processes": processes,
         "people": detail["people"],
         "agvs": detail["agvs"],
         "debris": detail["debris"],

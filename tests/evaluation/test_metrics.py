@@ -23,6 +23,7 @@ def test_wilson_interval_known_values():
     low, high = wilson_interval(765, 1000)
     assert low == pytest.approx(0.7375, abs=5e-4) and high == pytest.approx(0.7904, abs=5e-4)
     low, high = wilson_interval(0, 50)
+    assert low >= 0.0
     assert low == pytest.approx(0.0, abs=1e-12) and high == pytest.approx(0.0713, abs=5e-4)
     low, high = wilson_interval(50, 50)
     assert high == pytest.approx(1.0) and low == pytest.approx(0.9287, abs=5e-4)

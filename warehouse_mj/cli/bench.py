@@ -21,7 +21,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--preset", default="medium", help="layout preset (default: %(default)s)")
     parser.add_argument("--randomization", default="nominal", help="randomization preset or YAML file")
     parser.add_argument("--steps", type=positive_int, default=200, help="control steps per timing at 16+ envs")
-    parser.add_argument("--threads", type=int, default=0, help="MuJoCo threads (0: all CPUs)")
+    parser.add_argument("--threads", type=int, default=0, help="MuJoCo threads of the reference (0: all CPUs)")
+    parser.add_argument(
+        "--processes",
+        type=positive_int,
+        default=os.cpu_count() or 1,
+        help="worker processes for batches of 2+ environments (default: the CPU count; 1: single process)",
+    )
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the result to FILE")
 
 
@@ -39,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     )
     config.validate("bench")
     counts = tuple(sorted({1, min(16, args.envs), args.envs}))
-    result = run_bench(config, counts, args.steps, reference_envs=args.envs)
+    result = run_bench(config, counts, args.steps, reference_envs=args.envs, processes=args.processes)
     result["settings"]["cpus"] = os.cpu_count()
     text = json.dumps(result, indent=2)
     print(text)

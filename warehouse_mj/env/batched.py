@@ -1,11 +1,13 @@
 """The batched navigation environment: N warehouse robots stepped together, numpy in and out.
 
 Per control step (10 Hz by default) the loop is: actions -> wheel commands; obstacles advance one
-control period; the physics runs its substeps in MuJoCo's C thread pool (``mujoco.batch``), with
-the mocap obstacles moved every substep; then sensors are read as arrays, the near-miss module,
-route follower, rewards and terminations run vectorized over all N environments, and the
-environments that finished reset themselves (auto-reset). Environments sharing a layout share
-one compiled model and one ``Batch`` (a ``_World``); several layouts make several worlds.
+control period; the physics runs all its substeps in one ``mujoco.batch.Batch.rollout`` call on
+MuJoCo's C thread pool, the mocap obstacles moving every substep through the rollout's controls;
+then sensors are read as arrays, the near-miss module, route follower, rewards and terminations
+run vectorized over all N environments, and the environments that finished reset themselves
+(auto-reset). Environments sharing a layout share one compiled model and one ``Batch`` (a
+``_World``); several layouts make several worlds. For several cores, ``env.parallel`` runs
+blocks of environments in worker processes.
 
 Fidelity is fixed: real wheel contacts, the model's 10 ms timestep, a full 360-beam scan every
 control step (MuJoCo rangefinders with their own period, phase and delay: latency in physics).
@@ -25,7 +27,7 @@ from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.env.episodes import EpisodePlan, EpisodeSampler, episode_generators
 from warehouse_mj.env.rewards import RewardContext, compute_rewards
 from warehouse_mj.errors import UserError
-from warehouse_mj.layout import PRESETS, Layout, generate_layout, load_layout, preset
+from warehouse_mj.layout import Layout, generate_layout, load_layout, preset
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonitor
 from warehouse_mj.obstacles import (
     AGVConfig,
@@ -303,6 +305,7 @@ class _World:
         draws: list[dict[str, float]],
         robot: RobotSpec,
         keepout_m: float,
+        seed: int,
     ) -> None:
         """Start the planned episodes in local environments ``local`` (physics, obstacles, sensors)."""
         n = len(local)
@@ -337,8 +340,8 @@ class _World:
             ]
         self.people.reset(local, [p.generators["people"] for p in plans], keepout, keepout_m, debris=debris)
         self.agvs.reset(local, [p.generators["agvs"] for p in plans], keepout[:, :1], keepout_m)
-        self.people_rng.seed(local, [p.step_key(0, "people") for p in plans])
-        self.agv_rng.seed(local, [p.step_key(0, "agvs") for p in plans])
+        self.people_rng.seed(local, [p.step_key(seed, "people") for p in plans])
+        self.agv_rng.seed(local, [p.step_key(seed, "agvs") for p in plans])
         self.mocap_pos[local, self.people_slice, :2] = self.people.xy[local]
         self.mocap_pos[local, self.people_slice, 2] = self.people_z
         self.mocap_pos[local, self.agv_slice, :2] = self.agvs.xy[local]
@@ -438,8 +441,6 @@ class WarehouseNavBatch:
         self.near_miss_config = NearMissConfig.load(config.near_miss)
         layouts = load_layouts(config, self.robot)
         self.layouts = layouts
-        if PRESETS.get(config.layout_preset) is None and config.layout_dir is None:
-            raise UserError(f"unknown layout preset {config.layout_preset!r}")
         # Contiguous blocks of environments per layout, so that each world's rows are a slice.
         world_of_env = np.arange(num_envs) * len(layouts) // num_envs
         self.worlds: list[_World] = []
@@ -474,7 +475,6 @@ class WarehouseNavBatch:
         self.remaining_m = np.zeros(n)
         self.goal_xy = np.zeros((n, 2))
         self.timeout_s = np.zeros(n)
-        self.episode_start_time = np.zeros(n)
         self.episode_index = np.full(n, -1, dtype=np.int64)
         self.plans: list[EpisodePlan | None] = [None] * n
         self.draws: list[dict[str, float]] = [{} for _ in range(n)]
@@ -488,7 +488,6 @@ class WarehouseNavBatch:
         self.next_episode = 0
         self.episode_stride = 1
         self.fault_count = 0
-        self.episodes_started = 0
 
     # ----- spaces ------------------------------------------------------------------------------
     @property
@@ -522,7 +521,7 @@ class WarehouseNavBatch:
             episodes = episode_indices[self.world_of_env[ids] == w]
             plans = [world.sampler.sample(int(e), episode_generators(seed, int(e))) for e in episodes]
             draws = [self.randomization.sample(p.generators["randomization"]) for p in plans]
-            world.reset(self.local_of_env[mine], plans, draws, self.robot, self.config.spawn_keepout_m)
+            world.reset(self.local_of_env[mine], plans, draws, self.robot, self.config.spawn_keepout_m, seed)
             for env, plan, draw in zip(mine, plans, draws, strict=True):
                 self.plans[env] = plan
                 self.draws[env] = draw
@@ -537,23 +536,14 @@ class WarehouseNavBatch:
                 self.noise_rng.seed(mine, keys)
             if self.dropout_rng is not None:
                 self.dropout_rng.seed(mine, [p.step_key(seed, "lidar_dropout") for p in plans])
-        self.episodes_started += len(ids)
         self.monitor.reset(ids)
         self.events.reset(ids)
         self.stats.reset(ids)
         self._read_sensors(ids)
         self.scan_stack[ids] = self._normalized_scan(ids)[:, None, :]
-        self.episode_start_time[ids] = self._time(ids)
         _, self.remaining_m[ids] = self._follow(ids)
 
     # ----- sensors -----------------------------------------------------------------------------
-    def _time(self, ids: np.ndarray) -> np.ndarray:
-        out = np.empty(len(ids))
-        for w, world in enumerate(self.worlds):
-            sel = self.world_of_env[ids] == w
-            out[sel] = world.time[self.local_of_env[ids[sel]]]
-        return out
-
     def _read_sensors(self, ids: np.ndarray | None = None) -> None:
         """Copy pose, odometry, lidar and ground-truth clearance of ``ids`` (all by default) out of the batches."""
         for w, world in enumerate(self.worlds):

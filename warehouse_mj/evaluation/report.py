@@ -142,7 +142,12 @@ def write_plots(records: list[dict], rows: list[dict], plots_dir: Path) -> None:
             ys = np.array([mine[d][metric] * scale for d in xs])
             ci = np.array([mine[d][f"{metric}_ci"] for d in xs]) * scale
             ax.errorbar(
-                xs, ys, yerr=[ys - ci[:, 0], ci[:, 1] - ys], marker="o", capsize=4, label=f"{policy} ({randomization})"
+                xs,
+                ys,
+                yerr=np.clip([ys - ci[:, 0], ci[:, 1] - ys], 0.0, None),
+                marker="o",
+                capsize=4,
+                label=f"{policy} ({randomization})",
             )
         ax.set_xlabel("obstacle density")
         ax.set_ylabel(title)
