@@ -31,11 +31,20 @@ class Drive:
             mujoco.mj_step(self.model, self.data)
 
     def forward_speed(self) -> float:
-        rot = self.data.xmat[self.base].reshape(3, 3)
-        return float((rot.T @ self.data.qvel[:3])[0])
+        """Speed of the whole robot's centre of mass along its heading, over the ground.
+
+        The chassis pitches on its sprung casters, which moves the axle back and forth relative to
+        the mass; the centre of mass is what the wheels' torque-limited traction accelerates.
+        """
+        mujoco.mj_subtreeVel(self.model, self.data)
+        heading = self.data.xmat[self.base].reshape(3, 3)[:, 0]
+        direction = heading[:2] / np.linalg.norm(heading[:2])
+        return float(self.data.subtree_linvel[self.base][:2] @ direction)
 
     def yaw_rate(self) -> float:
-        return float(self.data.qvel[5])
+        """Turn rate about the world's vertical axis."""
+        rot = self.data.xmat[self.base].reshape(3, 3)
+        return float((rot @ self.data.qvel[3:6])[2])
 
     def position(self) -> np.ndarray:
         return self.data.qpos[:2].copy()
@@ -163,3 +172,20 @@ def test_lidar_reports_no_return_beyond_its_walls(robot):
         mujoco.mj_step(model, data)
     measured = np.array([data.sensor(assets.lidar_name(k)).data[0] for k in range(robot.lidar_beams)])
     assert np.all(measured == robot.lidar_no_return_m)
+
+
+@pytest.mark.parametrize("radius_error", [-0.02, -0.005, 0.0, 0.02])
+def test_worn_or_oversized_tyres_keep_traction(robot, radius_error):
+    """The sprung casters leave the weight on the drive wheels whatever their radius (regression:
+    rigid casters at wheel height lifted the wheels off the floor at 0.4 mm of wear)."""
+    spec = mujoco.MjSpec.from_file(str(assets.DIFFBOT_SCENE_XML))
+    for name in assets.WHEEL_GEOMS:
+        geom = spec.geom(name)
+        geom.size = [robot.wheel_radius_m * (1 + radius_error), geom.size[1], robot.wheel_radius_m * (1 + radius_error)]
+    sim = Drive(spec.compile(), robot)
+    sim.command(0.0, 1.0)
+    sim.run(2.0)
+    assert sim.yaw_rate() == pytest.approx(1.0 + radius_error, rel=0.05)
+    sim.command(1.0, 0.0)
+    sim.run(3.0)
+    assert sim.forward_speed() == pytest.approx(1.0 + radius_error, rel=0.05)

@@ -65,6 +65,14 @@
                 rgba="0.3 0.3 0.3 1"/>
         </default>
       </default>
+      <default class="caster_suspension">
+        <!-- Sprung casters, as on real AMRs: each presses 35 N (5000 N/m preloaded 7 mm) and the
+             drive wheels carry the rest of the weight, whatever their radius within +-1 cm. Rigid
+             casters at wheel height took half the load, and 0.4 mm of tyre wear left the wheels
+             in the air. Armature keeps the light caster's spring stable at 10 ms steps. -->
+        <joint type="slide" axis="0 0 1" stiffness="5000" springref="-0.007" damping="300" armature="0.5"
+               range="-0.01 0.01"/>
+      </default>
       <default class="wheel_joint">
         <joint type="hinge" axis="0 1 0" damping="0.01"/>
       </default>
@@ -85,8 +93,6 @@
       <freejoint name="root"/>
       <!-- Footprint 0.70 x 0.50 m, 0.04 m ground clearance, 0.35 m tall: the contact envelope. -->
       <geom name="chassis" class="chassis" size="0.35 0.25 0.155" pos="0 0 0.12" mass="45"/>
-      <geom name="caster_front" class="caster" pos="0.28 0 -0.045"/>
-      <geom name="caster_rear" class="caster" pos="-0.28 0 -0.045"/>
       <geom name="body_visual" class="visual" type="box" size="0.35 0.25 0.155" pos="0 0 0.12"
             rgba="0.95 0.55 0.1 1"/>
       <geom name="scanner_band" class="visual" type="box" size="0.352 0.252 0.03" pos="0 0 0.125"
@@ -104,6 +110,14 @@
         <geom name="right_wheel" class="wheel"/>
         <geom name="right_wheel_visual" class="visual" type="cylinder" size="0.075 0.02" zaxis="0 1 0"
               rgba="0.1 0.1 0.1 1"/>
+      </body>
+      <body name="caster_front" pos="0.28 0 -0.045">
+        <joint name="caster_front" class="caster_suspension"/>
+        <geom name="caster_front" class="caster"/>
+      </body>
+      <body name="caster_rear" pos="-0.28 0 -0.045">
+        <joint name="caster_rear" class="caster_suspension"/>
+        <geom name="caster_rear" class="caster"/>
       </body>
       <!-- lidar:begin -->
       <site name="lidar_000" class="lidar_beam" pos="0 0 0.125" zaxis="1.000000000 0.000000000 0"/>
@@ -845,6 +859,6 @@
   </sensor>
 
   <keyframe>
-    <key name="home" qpos="0 0 0.075 1 0 0 0 0 0"/>
+    <key name="home" qpos="0 0 0.075 1 0 0 0 0 0 0 0"/>
   </keyframe>
 </mujoco>
