@@ -136,9 +136,11 @@ def test_a_larger_wheel_drives_faster(fields):
     randomize_wheel_radius(f, np.array([1]), np.array([[0.05, 0.05]]))
     batch.reset(keyframe=np.zeros(3, dtype=int))
     batch.ctrl = np.tile([10.0, 10.0], (3, 1))
-    batch.step(nstep=300)
-    qvel = batch.bind("qvel")
-    assert qvel[1, 0] / qvel[0, 0] == pytest.approx(1.05, rel=0.01)
+    batch.step(nstep=200)  # up to speed
+    start = batch.bind("qpos")[:, 0].copy()
+    batch.step(nstep=200)
+    travelled_m = batch.bind("qpos")[:, 0] - start
+    assert travelled_m[1] / travelled_m[0] == pytest.approx(1.05, rel=0.01)
 
 
 def test_lower_friction_and_weaker_motors_brake_longer(fields):

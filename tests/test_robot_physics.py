@@ -189,3 +189,20 @@ def test_worn_or_oversized_tyres_keep_traction(robot, radius_error):
     sim.command(1.0, 0.0)
     sim.run(3.0)
     assert sim.forward_speed() == pytest.approx(1.0 + radius_error, rel=0.05)
+
+
+@pytest.mark.parametrize(("v", "w"), [(0.4, 0.0), (0.75, 0.0), (1.5, 0.0), (1.1, 1.0)])
+def test_chassis_rides_level_while_driving(scene_model, robot, v, w):
+    """Regression: with a 0.5 kg caster armature the chassis pitched in a 7 Hz limit cycle at
+    +-0.11 rad/s whenever it drove, a +-1.8% ripple on the forward speed and on the lidar's plane."""
+    sim = Drive(scene_model, robot)
+    sim.command(v, w)
+    sim.run(3.0)
+    pitch_rates, speeds = [], []
+    for _ in range(200):
+        sim.run(0.01)
+        body_rates = sim.data.qvel[3:6]
+        pitch_rates.append(abs(body_rates[1]))
+        speeds.append(sim.forward_speed())
+    assert max(pitch_rates) < 0.01
+    assert np.ptp(speeds) < 0.005 * v

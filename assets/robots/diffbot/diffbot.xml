@@ -69,8 +69,9 @@
         <!-- Sprung casters, as on real AMRs: each presses 35 N (5000 N/m preloaded 7 mm) and the
              drive wheels carry the rest of the weight, whatever their radius within +-1 cm. Rigid
              casters at wheel height took half the load, and 0.4 mm of tyre wear left the wheels
-             in the air. Armature keeps the light caster's spring stable at 10 ms steps. -->
-        <joint type="slide" axis="0 0 1" stiffness="5000" springref="-0.007" damping="300" armature="0.5"
+             in the air. Armature (1 kg) keeps the light caster's spring stable at 10 ms steps: at 0.5
+             the chassis pitched in a 7 Hz limit cycle whenever it drove (+-1.8% speed ripple). -->
+        <joint type="slide" axis="0 0 1" stiffness="5000" springref="-0.007" damping="300" armature="1.0"
                range="-0.01 0.01"/>
       </default>
       <default class="wheel_joint">
