@@ -109,3 +109,24 @@ def test_bench_bad_arguments(args):
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+
+
+def test_an_internal_error_is_one_line_with_the_traceback_saved(tmp_path, monkeypatch, capsys):
+    import warehouse_mj.cli.layout as layout_cli
+
+    def broken(args):
+        raise IndexError("pop from empty list")
+
+    monkeypatch.setattr(layout_cli, "run", broken)
+    monkeypatch.delenv("WAREHOUSE_MJ_TRACEBACK", raising=False)
+    monkeypatch.setattr("tempfile.tempdir", str(tmp_path))
+    assert main(["layout", "--seed", "1", "--out", str(tmp_path / "x")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "internal error: IndexError: pop from empty list" in err
+    (report,) = tmp_path.glob("warehouse-mj-traceback-*.txt")
+    assert "Traceback" in report.read_text()
+    assert report.name in err
+    monkeypatch.setenv("WAREHOUSE_MJ_TRACEBACK", "1")
+    with pytest.raises(IndexError):
+        main(["layout", "--seed", "1", "--out", str(tmp_path / "x")])

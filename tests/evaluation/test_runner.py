@@ -37,7 +37,7 @@ def scripted(monkeypatch):
     import warehouse_mj.policies as policies
 
     def load(spec, num_envs, robot, period):
-        return {"slow": Scripted("slow", 0.4), "fast": Scripted("fast", 1.2)}[spec]
+        return {"slow": Scripted("slow", 0.4), "fast": Scripted("fast", 1.2), "stand": Scripted("stand", 0.0)}[spec]
 
     monkeypatch.setattr(policies, "load_policy", load)
     monkeypatch.setattr(EvalSpec, "policy_name", property(lambda self: self.policy))
@@ -74,6 +74,22 @@ def test_two_policies_get_identical_episodes(tmp_path, scripted):
             assert a[k][key] == b[k][key], key
         assert a[k]["trajectory"][0][:4] == b[k]["trajectory"][0][:4]  # same start pose
     assert any(a[k]["trajectory"] != b[k]["trajectory"] for k in a)  # but they drove differently
+
+
+def test_slots_finishing_together_near_the_end_of_the_queue(tmp_path, scripted, monkeypatch):
+    """Regression: three slots ending in one step with one episode left asked the queue for three."""
+    import functools
+
+    from warehouse_mj.env.config import EnvConfig
+
+    # standing still, every episode times out after the same 1 s (the route term vanishes)
+    same_timeout = functools.partial(EnvConfig, timeout_base_s=1.0, timeout_speed_fraction=1e9)
+    monkeypatch.setattr(runner, "EnvConfig", same_timeout)
+    monkeypatch.setattr(runner, "episode_set", functools.partial(episode_set, layouts=1))  # one task of 4
+    run_evaluation(_spec("stand", episodes=4), tmp_path / "run", resume=False, workers=1, progress=False)
+    records = read_episodes(tmp_path / "run" / "episodes.jsonl")
+    assert sorted(r["episode"] for r in records) == [0, 1, 2, 3]
+    assert {r["outcome"] for r in records} == {"timeout"}
 
 
 def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted):

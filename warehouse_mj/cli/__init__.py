@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+import tempfile
+import traceback
 
 from warehouse_mj.errors import UserError
 
@@ -65,6 +68,23 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"warehouse-mj {args.command}: interrupted\n")
         return 130
+    except Exception as exc:  # a bug, not bad input: one line for the user, the traceback kept for the report
+        if os.environ.get("WAREHOUSE_MJ_TRACEBACK"):
+            raise
+        report = _save_traceback()
+        sys.stderr.write(
+            f"warehouse-mj {args.command}: internal error: {type(exc).__name__}: {exc} "
+            f"(a bug; traceback in {report}, please report it)\n"
+        )
+        return 1
+
+
+def _save_traceback() -> str:
+    """Write the current exception's traceback to a fresh temporary file and return its path."""
+    fd, path = tempfile.mkstemp(prefix="warehouse-mj-traceback-", suffix=".txt")
+    with os.fdopen(fd, "w") as out:
+        traceback.print_exc(file=out)
+    return path
 
 
 if __name__ == "__main__":

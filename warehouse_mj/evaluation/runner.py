@@ -121,7 +121,7 @@ def run_task(task: Task) -> list[dict]:
                 continue
             records.append(_record(spec, episode, summary, rows[slot], env.control_period_s))
             running[slot] = None
-            if queue:
+            if len(refill) < len(queue):  # several slots can finish in one step near the queue's end
                 refill.append(slot)
         if refill:
             start(refill)
