@@ -25,8 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--processes",
         type=positive_int,
-        default=os.cpu_count() or 1,
-        help="worker processes for batches of 2+ environments (default: the CPU count; 1: single process)",
+        default=1,
+        help="worker processes for batches of 2+ environments (default 1: one batch, physics on all cores)",
     )
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the result to FILE")
 
