@@ -59,7 +59,7 @@ _POINTS_PER_REMAP = 1 << 17
 class DWAConfig:
     """Settings of the DWA; defaults are the tuned best on training layouts (docs/dwa_tuning.md)."""
 
-    sim_time_s: float = 1.0  # horizon of each constant-velocity arc (Nav2 DWB's 1.7 s did worse here)
+    sim_time_s: float = 0.55  # horizon of each constant-velocity arc (Nav2 DWB's 1.7 s did worse here)
     sim_step_s: float = 0.1  # time between simulated poses: 0.15 m at top speed, < half the footprint width
     v_samples: int = 20  # linear speeds across the dynamic window
     w_samples: int = 20  # turn rates across the window at each speed
