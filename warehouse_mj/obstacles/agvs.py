@@ -52,7 +52,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.obstacles.density import check_positive, check_range
+from warehouse_mj.obstacles.density import check_count, check_positive, check_range, is_count
 from warehouse_mj.rng import BatchRNG
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
@@ -310,14 +310,13 @@ class AGVSim:
         cfg = cfg or AGVConfig()
         cfg.validate()
         check_positive("AGVSim", "dt_s", dt_s)
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
-            raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
+        check_count("num_envs", num_envs, 1)
         counts = tuple(agvs_per_track)
         if len(counts) != len(layout.tracks):
             raise UserError(
                 f"agvs_per_track has {len(counts)} entries, layout {layout.name} has {len(layout.tracks)} tracks"
             )
-        if any(isinstance(c, bool) or not isinstance(c, int | np.integer) or c < 0 for c in counts):
+        if not all(is_count(c) for c in counts):
             raise UserError(f"agvs_per_track must hold non-negative integers, got {counts!r}")
         self.layout = layout
         self.cfg = cfg

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.obstacles.density import check_positive, check_range
+from warehouse_mj.obstacles.density import check_count, check_positive, check_range
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
     from warehouse_mj.layout.grid import OccupancyGrid
@@ -166,8 +166,7 @@ def place_debris(
     """
     cfg = cfg or DebrisConfig()
     cfg.validate(robot)
-    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 0:
-        raise UserError(f"debris count must be a non-negative integer, got {count!r}")
+    check_count("debris count", count)
     if count == 0:
         return Debris.empty()
     keepout = np.zeros((0, 2)) if keepout_xy is None else np.asarray(keepout_xy, dtype=np.float64).reshape(-1, 2)

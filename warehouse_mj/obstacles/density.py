@@ -27,6 +27,8 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from warehouse_mj.errors import UserError
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
@@ -117,6 +119,18 @@ def check_positive(owner: str, name: str, value: float, allow_zero: bool = False
     if not ok or value < 0 or (value == 0 and not allow_zero):
         bound = "non-negative" if allow_zero else "positive"
         raise UserError(f"{owner}.{name} must be a {bound} number, got {value!r}")
+
+
+def is_count(value: object, minimum: int = 0) -> bool:
+    """True for an integer (Python or numpy, not bool) of at least ``minimum``."""
+    return isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= minimum
+
+
+def check_count(what: str, value: object, minimum: int = 0) -> None:
+    """Raise UserError unless ``value`` is an integer >= ``minimum`` (0: non-negative, 1: positive)."""
+    if not is_count(value, minimum):
+        bound = "non-negative" if minimum == 0 else "positive" if minimum == 1 else f">= {minimum}"
+        raise UserError(f"{what} must be a {bound} integer, got {value!r}")
 
 
 def check_range(owner: str, name: str, pair: tuple[float, float]) -> None:

@@ -37,7 +37,7 @@ import cv2
 import numpy as np
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.obstacles.density import check_positive, check_range
+from warehouse_mj.obstacles.density import check_count, check_positive, check_range
 from warehouse_mj.rng import BatchRNG
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
@@ -121,10 +121,8 @@ class PeopleSim:
         cfg = cfg or PeopleConfig()
         cfg.validate()
         check_positive("PeopleSim", "dt_s", dt_s)
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
-            raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if isinstance(num_people, bool) or not isinstance(num_people, int | np.integer) or num_people < 0:
-            raise UserError(f"num_people must be a non-negative integer, got {num_people!r}")
+        check_count("num_envs", num_envs, 1)
+        check_count("num_people", num_people)
         self.layout = layout
         self.cfg = cfg
         self.dt_s = float(dt_s)
