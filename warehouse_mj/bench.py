@@ -15,7 +15,8 @@ over 4 single-process runs): the per-step Python is a fixed cost per batch, abou
 the batch holds 32 or 64 environments, so each worker still pays all of it. The reference runs on a
 single-process batch of the same configuration, stepped into a representative state, on all
 cores. The machines are shared and noisy, so environment and reference are timed in alternating
-rounds (the reference's state is restored after each) and the ratio is taken of the medians.
+rounds (the reference's state is restored after each); the ratio is the median over rounds of
+each round's pair, and the rates are the medians of their own rounds.
 """
 
 from __future__ import annotations
@@ -92,9 +93,14 @@ def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_refere
             ours.append(num_envs * steps / _time_env(env, steps, outcomes))
             if reference_env is not None:
                 reference.append(num_envs * steps / _time_reference(reference_env, steps))
+        # each round's ratio pairs two timings taken back to back, so that a shared machine's
+        # slow spells cancel out of it; the median over rounds is the reported ratio
+        ratios = [a / b for a, b in zip(ours, reference, strict=True)] if reference else []
         return {
             "env_steps_per_s": statistics.median(ours),
             "reference_env_steps_per_s": statistics.median(reference) if reference else None,
+            "ratio": statistics.median(ratios) if ratios else None,
+            "ratio_per_round": [round(r, 3) for r in ratios],
             "processes": processes if parallel else 1,
             "outcomes": outcomes,
         }
@@ -122,7 +128,7 @@ def scene_details(config: EnvConfig) -> dict:
 
 
 def run_bench(
-    config: EnvConfig, env_counts: tuple[int, ...], steps: int, reference_envs: int, processes: int, rounds: int = 5
+    config: EnvConfig, env_counts: tuple[int, ...], steps: int, reference_envs: int, processes: int, rounds: int = 7
 ) -> dict:
     """The benchmark's JSON document (see ``warehouse-mj bench --help``)."""
     result: dict = {"env_steps_per_s": {}, "details": {}}
@@ -134,9 +140,12 @@ def run_bench(
         )
         result["env_steps_per_s"][str(n)] = round(measured.pop("env_steps_per_s"), 1)
         reference = measured.pop("reference_env_steps_per_s")
+        ratio = measured.pop("ratio")
         if with_reference:
             result["reference_env_steps_per_s"] = round(reference, 1)
-            result["ratio"] = round(result["env_steps_per_s"][str(n)] / reference, 3)
+            result["ratio"] = round(ratio, 3)
+        else:
+            measured.pop("ratio_per_round")
         result["details"][str(n)] = measured
     detail = scene_details(config)
     result["settings"] = {

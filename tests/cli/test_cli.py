@@ -90,6 +90,10 @@ def test_bench_writes_its_json(tmp_path):
     doc = json.loads(out.read_text())
     assert set(doc["env_steps_per_s"]) == {"1", "2"}
     assert doc["reference_env_steps_per_s"] > 0 and doc["ratio"] > 0
+    per_round = doc["details"]["2"]["ratio_per_round"]
+    assert len(per_round) == doc["settings"]["rounds"]
+    assert doc["ratio"] == pytest.approx(sorted(per_round)[len(per_round) // 2], abs=1e-3)
+    assert "ratio_per_round" not in doc["details"]["1"]
     for key in ("density", "substeps", "beams", "threads", "timestep_s"):
         assert key in doc["settings"]
 
