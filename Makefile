@@ -20,7 +20,8 @@ test: venv lint
 # seeded episode set at two densities, and a video of one episode.
 demo: venv
 	$(BIN)/warehouse-mj layout --seed 7 --preset medium --out demo/layout
-	$(BIN)/warehouse-mj eval --policy dwa --episodes 10 --density low,high --seed 0 --out demo/eval --resume --no-progress
+	rm -rf demo/eval  # a fresh table each time: --resume would refuse one made by an older version
+	$(BIN)/warehouse-mj eval --policy dwa --episodes 10 --density low,high --seed 0 --out demo/eval --no-progress
 	$(BIN)/warehouse-mj render --policy dwa --seed 0 --density high --episode 0 --seconds 20 --out demo/video/episode0.mp4
 	@echo "demo done: demo/layout (open demo/layout/warehouse.xml in MuJoCo's viewer), demo/eval/table.md, demo/video/episode0.mp4"
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -161,6 +162,45 @@ def test_an_interrupted_run_keeps_its_episodes_and_resume_finishes_it(tmp_path, 
     run_evaluation(spec, out, resume=True, workers=1, progress=False)
     records = read_episodes(out / "episodes.jsonl")
     assert sorted(r["episode"] for r in records) == list(range(8))
+
+
+def test_resume_refuses_a_run_made_with_other_settings(tmp_path, scripted):
+    """A table must not mix two versions of a randomization file (or policy, or robot)."""
+    ranges = tmp_path / "shift.yaml"
+    ranges.write_text("lidar_noise_std_m: [0.0, 0.01]\n")
+    spec = dataclasses.replace(_spec("fast", episodes=2), randomization=str(ranges))
+    out = tmp_path / "run"
+    run_evaluation(spec, out, resume=False, workers=1, progress=False)
+    first = read_episodes(out / "episodes.jsonl")
+    assert len({r["run_fingerprint"] for r in first}) == 1
+    run_evaluation(spec, out, resume=True, workers=1, progress=False)  # unchanged: nothing left to do
+    assert read_episodes(out / "episodes.jsonl") == first
+    ranges.write_text("lidar_noise_std_m: [0.0, 0.05]\n")
+    with pytest.raises(UserError, match="other settings"):
+        run_evaluation(dataclasses.replace(spec, episodes=4), out, resume=True, workers=1, progress=False)
+    assert read_episodes(out / "episodes.jsonl") == first
+
+
+def test_the_fingerprint_follows_the_dwa_settings_and_the_policy_file(tmp_path, monkeypatch):
+    import warehouse_mj.planners.dwa as dwa
+
+    base = runner.run_fingerprint(_spec("dwa"))
+    assert runner.run_fingerprint(_spec("dwa")) == base
+    monkeypatch.setattr(dwa.DWAConfig, "__init__", _with_horizon(dwa.DWAConfig.__init__, 1.0))
+    assert runner.run_fingerprint(_spec("dwa")) != base
+    policy = tmp_path / "policy.onnx"
+    policy.write_bytes(b"one")
+    one = runner.run_fingerprint(_spec(str(policy)))
+    policy.write_bytes(b"two")
+    assert runner.run_fingerprint(_spec(str(policy))) != one
+
+
+def _with_horizon(init, horizon_s):
+    def patched(self, *args, **kwargs):
+        kwargs.setdefault("sim_time_s", horizon_s)
+        init(self, *args, **kwargs)
+
+    return patched
 
 
 def test_compare_merges_runs_and_reports_the_reality_gap(tmp_path):

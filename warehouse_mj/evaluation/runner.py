@@ -10,6 +10,8 @@ finished episode and ``resume`` skips them.
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import json
 import multiprocessing as mp
 import os
@@ -19,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from warehouse_mj import assets
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
@@ -172,6 +175,33 @@ def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list
     }
 
 
+# ----- what a run's records depend on ------------------------------------------------------------
+def run_fingerprint(spec: EvalSpec) -> str:
+    """A hash of what decides an episode's outcome beyond the episode set itself.
+
+    The policy (DWA's settings, or the checkpoint's or ONNX file's bytes), the randomization
+    ranges, the robot model and the layout preset. ``--resume`` refuses to add records to a run
+    whose fingerprint differs, so that a table never mixes two versions of a policy or a robot.
+    """
+    from warehouse_mj.randomization import RandomizationPreset
+
+    digest = hashlib.sha256()
+    if spec.policy == "dwa":
+        from warehouse_mj.planners.dwa import DWAConfig
+
+        digest.update(json.dumps(dataclasses.asdict(DWAConfig()), sort_keys=True).encode())
+    else:
+        policy = Path(spec.policy)
+        for part in (policy, policy.with_name(policy.name + ".data")):  # ONNX weights may sit beside it
+            if part.is_file():
+                digest.update(part.read_bytes())
+    ranges = RandomizationPreset.load(spec.randomization).ranges
+    digest.update(json.dumps(ranges, sort_keys=True).encode())
+    digest.update(assets.DIFFBOT_XML.read_bytes())
+    digest.update(spec.layout_preset.encode())
+    return digest.hexdigest()[:16]
+
+
 # ----- the episodes file -------------------------------------------------------------------------
 def read_episodes(path: Path) -> list[dict]:
     """Records of an episodes.jsonl; a torn last line (an interrupted write) is ignored."""
@@ -224,12 +254,19 @@ def run_evaluation(spec: EvalSpec, out_dir: Path, resume: bool, workers: int, pr
         raise UserError(f"{path} already holds {len(existing)} episodes: pass --resume to finish it, or another --out")
     if resume and any(r["seed"] != spec.seed for r in mine):
         raise UserError(f"{path} was made with another --seed; resume with the same seed")
+    fingerprint = run_fingerprint(spec)
+    if resume and any(r.get("run_fingerprint") != fingerprint for r in mine):
+        raise UserError(
+            f"{path} was made with other settings (policy, randomization ranges or robot model "
+            f"changed since); evaluate into another --out"
+        )
     done = {(r["density"], r["episode"]) for r in mine}
     tasks = plan_tasks(spec, done)
     total = sum(len(t.episodes) for t in tasks)
     _truncate_torn_line(path)
     with open(path, "a") as handle:
         for record in _results(tasks, workers, total, progress):
+            record["run_fingerprint"] = fingerprint
             _append(handle, record)
     return path
 
