@@ -104,6 +104,22 @@ def action_bounds(robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
+class ActionSpace:
+    """``action_low`` / ``action_high`` from ``self.robot``, for every batch that steps (v, w)."""
+
+    robot: RobotSpec
+
+    @property
+    def action_low(self) -> np.ndarray:
+        """Lower bounds of (v, w): the robot moves forward only (Table 1: 0-1.5 m/s)."""
+        return action_bounds(self.robot)[0]
+
+    @property
+    def action_high(self) -> np.ndarray:
+        """Upper bounds of (v, w)."""
+        return action_bounds(self.robot)[1]
+
+
 def load_layouts(config: EnvConfig, robot: RobotSpec) -> list[Layout]:
     """The layouts the config names: one from layout_dir, or one per layout seed of the preset."""
     if config.layout_dir is not None:
@@ -411,7 +427,7 @@ def load_robot_timestep() -> float:
     return float(mujoco.MjModel.from_xml_path(str(assets.DIFFBOT_XML)).opt.timestep)
 
 
-class WarehouseNavBatch:
+class WarehouseNavBatch(ActionSpace):
     """N navigation environments stepped together with auto-reset; numpy arrays in and out.
 
     Observations: a dict with ``scan`` (N, 3, B) float32, the last three lidar scans oldest first,
@@ -488,17 +504,6 @@ class WarehouseNavBatch:
         self.next_episode = 0
         self.episode_stride = 1
         self.fault_count = 0
-
-    # ----- spaces ------------------------------------------------------------------------------
-    @property
-    def action_low(self) -> np.ndarray:
-        """Lower bounds of (v, w): the robot moves forward only (Table 1: 0-1.5 m/s)."""
-        return action_bounds(self.robot)[0]
-
-    @property
-    def action_high(self) -> np.ndarray:
-        """Upper bounds of (v, w)."""
-        return action_bounds(self.robot)[1]
 
     # ----- reset -------------------------------------------------------------------------------
     def reset(self, episode_indices: np.ndarray | None = None) -> dict[str, np.ndarray]:

@@ -22,7 +22,7 @@ from multiprocessing import shared_memory
 
 import numpy as np
 
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK, WarehouseNavBatch, action_bounds
+from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK, ActionSpace, WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
 from warehouse_mj.robot import load_robot_spec
@@ -119,7 +119,7 @@ def _worker(
         del shm
 
 
-class ParallelNavBatch:
+class ParallelNavBatch(ActionSpace):
     """WarehouseNavBatch's stepping interface over ``workers`` processes (default: the CPU count)."""
 
     def __init__(
@@ -168,16 +168,6 @@ class ParallelNavBatch:
             raise
 
     # ----- the WarehouseNavBatch interface ---------------------------------------------------
-    @property
-    def action_low(self) -> np.ndarray:
-        """Lower bounds of (v, w)."""
-        return action_bounds(self.robot)[0]
-
-    @property
-    def action_high(self) -> np.ndarray:
-        """Upper bounds of (v, w)."""
-        return action_bounds(self.robot)[1]
-
     @property
     def scan_stack(self) -> np.ndarray:
         """(N, 3, B) current scans, a live view (copy it to keep it)."""

@@ -52,6 +52,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from warehouse_mj.errors import UserError
+from warehouse_mj.geometry import line_parameters
 from warehouse_mj.obstacles.density import check_count, check_positive, check_range, is_count
 from warehouse_mj.rng import BatchRNG
 
@@ -248,12 +249,10 @@ def _segment_crossings(pa: TrackPath, pb: TrackPath) -> list[tuple[float, float,
                     ia, jb = i1 % pa.samples, j1 % pb.samples
                     p, r = pa.xy[ia], pa.xy[ia + 1] - pa.xy[ia]
                     q, t = pb.xy[jb], pb.xy[jb + 1] - pb.xy[jb]
-                    denom = r[0] * t[1] - r[1] * t[0]
-                    if abs(denom) < 1e-12:
+                    meet = line_parameters(p, r, q, t, parallel_tol=1e-12)
+                    if meet is None:
                         continue
-                    qp = q - p
-                    u = (qp[0] * t[1] - qp[1] * t[0]) / denom
-                    v = (qp[0] * r[1] - qp[1] * r[0]) / denom
+                    u, v, _ = meet
                     if -1e-9 <= u <= 1.0 + 1e-9 and -1e-9 <= v <= 1.0 + 1e-9:
                         sa = ((ia + u) * pa.ds_m) % pa.length_m
                         sb = ((jb + v) * pb.ds_m) % pb.length_m

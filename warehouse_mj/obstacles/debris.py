@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from warehouse_mj.errors import UserError
+from warehouse_mj.geometry import line_parameters
 from warehouse_mj.obstacles.density import check_count, check_positive, check_range
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
@@ -120,12 +121,10 @@ def aisle_segments(layout: Layout, aisle: Aisle) -> list[tuple[float, float]]:
         if other.kind != "cross_aisle":
             continue
         o_start, o_dir, _, o_len = _aisle_frame(other)
-        denom = direction[0] * o_dir[1] - direction[1] * o_dir[0]
-        if abs(denom) < 1e-9:
+        meet = line_parameters(start, direction, o_start, o_dir, parallel_tol=1e-9)
+        if meet is None:
             continue
-        rel = o_start - start
-        t = (rel[0] * o_dir[1] - rel[1] * o_dir[0]) / denom
-        u = (rel[0] * direction[1] - rel[1] * direction[0]) / denom
+        t, u, denom = meet
         if -1e-6 <= t <= length + 1e-6 and -1e-6 <= u <= o_len + 1e-6:
             half = 0.5 * other.width_m / abs(denom)
             crossed.append((t - half, t + half))
