@@ -31,6 +31,7 @@ import yaml
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.robot import RobotSpec
+from warehouse_mj.scan_tracking import FAR_M, track_nearest
 
 PRESET_DIR = Path(__file__).parent / "presets" / "nearmiss"
 PRESET_NAMES: tuple[str, ...] = tuple(sorted(path.stem for path in PRESET_DIR.glob("*.yaml")))
@@ -49,14 +50,9 @@ GATE_SLACK_M = 0.2
 # Weights fade to 0 over the outer quarter of the gate disc: a hard edge would cut the two scans'
 # samples of one surface at different places and turn the difference into a velocity.
 GATE_TAPER = 0.25
-# Closing speeds below this are 0: float32 rounding makes a static scene read as about 1e-8 m/s,
+# Closing speeds below this are 0: rounding makes a static scene read as about 1e-8 m/s,
 # which would turn into times to collision of years instead of "not closing".
 CLOSING_DEADBAND_MPS = 1.0e-3
-# Stand-in range for invalid beams inside the monitor: far beyond any gate or clearance of interest,
-# finite so that arithmetic on it stays free of NaN and of warnings.
-_FAR_M = 1.0e9
-# Added to the clearance of points left out of a minimum: beyond any clearance, _FAR_M included.
-_BLOCKED_M = 1.0e12
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -287,31 +283,6 @@ def footprint_clearance_m(points_xy: npt.ArrayLike, half_extents_m: npt.ArrayLik
     return _clearance_xy(points[..., 0], points[..., 1], float(half[0]), float(half[1]))
 
 
-def _surface_spacing(x: np.ndarray, y: np.ndarray, cap_m: float | np.floating) -> np.ndarray:
-    """Length of surface each point of a window of adjacent beams stands for.
-
-    That is the smaller of the gaps to its two neighbours, capped at ``cap_m`` (the smaller, so that
-    the last point of an object, next to a jump to the background, is not weighted by the jump).
-
-    Weighting a patch mean by it turns a mean over beams into a mean over surface. Beams fan out
-    from the lidar, so they sample a wall densely abeam and sparsely ahead; once the robot moves,
-    the two scans' samples are dense in different places, and an unweighted mean of a static wall
-    would drift along it, reading as a phantom tangential speed.
-    """
-    dx = np.diff(x, axis=1)
-    dy = np.diff(y, axis=1)
-    dx *= dx
-    dy *= dy
-    dx += dy
-    gap = np.sqrt(dx, out=dx)
-    np.minimum(gap, cap_m, out=gap)
-    spacing = np.empty_like(x)
-    spacing[:, 0] = gap[:, 0]
-    spacing[:, -1] = gap[:, -1]
-    np.minimum(gap[:, :-1], gap[:, 1:], out=spacing[:, 1:-1])
-    return spacing
-
-
 # ----- lidar-side monitor -----------------------------------------------------------------------
 
 
@@ -350,7 +321,7 @@ class NearMissMonitor:
        cluster's closest patch. Weights: (a) fall linearly from 1 at the least clearance to 0 at
        ``PATCH_BAND_M`` above it; (b) fade to 0 at the gate radius
        ``R = (max_obstacle_speed_mps + |v|) dt + GATE_SLACK_M`` around ``p*``; (c) are scaled by
-       the length of surface each beam stands for (see ``_surface_spacing``). Soft edges keep the
+       the length of surface each beam stands for (see ``scan_tracking._surface_spacing``). Soft edges keep the
        mean continuous as beams enter or leave the patch, which matters once it is differentiated.
     3. The previous scan's points are moved into the current robot frame by the ego-motion
        integrated from (speed, yaw rate, dt): rotation ``w dt``, translation ``v dt`` along the
@@ -378,8 +349,8 @@ class NearMissMonitor:
     cluster is tracked: a fast obstacle behind a nearer rack is not seen as the threat. The
     obstacle speed is followed up to ``max_obstacle_speed_mps``.
 
-    Scan geometry is computed in float32 (micrometre steps at 12 m, and half the memory traffic of
-    float64 in a step that runs every control period); results are float64.
+    The per-scan work is one compiled loop per robot (``scan_tracking.track_nearest``, numba): as
+    numpy over (robots, beams) it was 150 small array operations per step, most of it call overhead.
     """
 
     def __init__(self, cfg: NearMissConfig, robot: RobotSpec, num_envs: int, dt_s: float) -> None:
@@ -393,33 +364,45 @@ class NearMissMonitor:
         self.dt_s = float(dt_s)
         self.num_beams = int(robot.lidar_beams)
         angles = robot.beam_angles_rad()
-        self._cos = np.cos(angles).astype(np.float32)
-        self._sin = np.sin(angles).astype(np.float32)
-        self._lidar_x_m = float(robot.lidar_x_m)
-        self._half_x_m, self._half_y_m = (float(h) for h in robot.footprint_half_extents_m)
+        self._cos = np.ascontiguousarray(np.cos(angles), dtype=np.float64)
+        self._sin = np.ascontiguousarray(np.sin(angles), dtype=np.float64)
         increment = abs(robot.lidar_angle_increment_rad)
         # Beam B-1 neighbours beam 0 only when the scan closes the circle.
-        self._wraps = self.num_beams * increment >= 2.0 * math.pi - 0.5 * increment
+        self._wraps = bool(self.num_beams * increment >= 2.0 * math.pi - 0.5 * increment)
         half_width = min(CLUSTER_HALF_WIDTH_BEAMS, (self.num_beams - 1) // 2)
         self._half_width = half_width
-        self._offsets = np.arange(-half_width, half_width + 1)
-        self._row_base = (np.arange(self.num_envs) * self.num_beams)[:, None]
+        self._prev_half_width = min(half_width + math.ceil(PARALLAX_MARGIN_RAD / increment), (self.num_beams - 1) // 2)
+        half_x, half_y = (float(h) for h in robot.footprint_half_extents_m)
         # The cone the cluster window spans, half a beam wider for the previous scan's points.
-        self._cone_cos = math.cos(min(math.pi, (half_width + 0.5) * increment))
-        self._increment_rad = float(robot.lidar_angle_increment_rad)
-        prev_half_width = min(half_width + math.ceil(PARALLAX_MARGIN_RAD / increment), (self.num_beams - 1) // 2)
-        self._prev_offsets = np.arange(-prev_half_width, prev_half_width + 1)
-        # Beam index for every window position, wrapped (full circle) or clamped: one gather instead
-        # of an integer modulo per element. Positions run from -(B + margin) to 2B + margin.
-        margin = prev_half_width + 1
-        positions = np.arange(-(self.num_beams + margin), 2 * self.num_beams + margin)
-        if self._wraps:
-            self._beam_table = positions % self.num_beams
-        else:
-            self._beam_table = np.clip(positions, 0, self.num_beams - 1)
-        self._table_zero = self.num_beams + margin
-        self._prev_x = np.full((self.num_envs, self.num_beams), _FAR_M, dtype=np.float32)
-        self._prev_y = np.full((self.num_envs, self.num_beams), _FAR_M, dtype=np.float32)
+        cone_cos = math.cos(min(math.pi, (half_width + 0.5) * increment))
+        self._geometry = np.array(
+            [
+                robot.lidar_x_m,
+                half_x,
+                half_y,
+                robot.lidar_range_min_m,
+                robot.lidar_range_max_m,
+                robot.lidar_angle_increment_rad,
+                cone_cos,
+            ],
+            dtype=np.float64,
+        )
+        self._settings = np.array(
+            [
+                self.dt_s,
+                cfg.max_obstacle_speed_mps,
+                cfg.cluster_gap_m,
+                PATCH_BAND_M,
+                GATE_SLACK_M,
+                GATE_TAPER,
+                CLOSING_DEADBAND_MPS,
+            ],
+            dtype=np.float64,
+        )
+        shape = (self.num_envs, self.num_beams)
+        # this scan's points and the previous scan's, swapped after each update
+        self._prev_x, self._prev_y = np.full(shape, FAR_M), np.full(shape, FAR_M)
+        self._cur_x, self._cur_y = np.empty(shape), np.empty(shape)
         self._has_prev = np.zeros(self.num_envs, dtype=bool)
 
     def reset(self, ids: npt.ArrayLike | None = None) -> None:
@@ -431,65 +414,10 @@ class NearMissMonitor:
         self._has_prev[index] = False
 
     def _vector(self, values: npt.ArrayLike, name: str) -> FloatArray:
-        array = np.asarray(values, dtype=float)
+        array = np.ascontiguousarray(values, dtype=np.float64)
         if array.shape != (self.num_envs,):
             raise ValueError(f"{name} must have shape ({self.num_envs},), got {array.shape}")
         return array
-
-    def _clearance_sq(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Squared footprint clearance, with in-place steps: temporaries cost more than arithmetic."""
-        dx = np.abs(x)
-        dx -= self._half_x_m
-        np.maximum(dx, 0.0, out=dx)
-        dy = np.abs(y)
-        dy -= self._half_y_m
-        np.maximum(dy, 0.0, out=dy)
-        dx *= dx
-        dy *= dy
-        dx += dy
-        return dx
-
-    @staticmethod
-    def _match(
-        qx: np.ndarray,
-        qy: np.ndarray,
-        q_clear: np.ndarray,
-        q_spacing: np.ndarray,
-        in_cone: np.ndarray,
-        centre_x: FloatArray,
-        centre_y: FloatArray,
-        gate32: np.ndarray,
-    ) -> tuple[FloatArray, FloatArray, BoolArray]:
-        """Closest patch of the previous points in the cone and the gate disc around a centre.
-
-        Returns its surface- and disc-weighted mean, and whether any point was selected at all.
-        """
-        disc = qx - centre_x.astype(np.float32)[:, None]
-        dy = qy - centre_y.astype(np.float32)[:, None]
-        disc *= disc
-        dy *= dy
-        disc += dy
-        np.sqrt(disc, out=disc)
-        disc -= gate32
-        disc *= -1.0 / (GATE_TAPER * gate32)
-        np.clip(disc, np.float32(0.0), np.float32(1.0), out=disc)
-        selected = disc > 0.0
-        selected &= in_cone
-        # Least clearance over the selected points (a ufunc reduce with where= is several times slower).
-        blocked = ~selected
-        clear_min = (q_clear + blocked * np.float32(_BLOCKED_M)).min(axis=1)
-        found = clear_min < 0.5 * _BLOCKED_M
-        # 1 - (clear - min) / band, as a fused multiply-add on a fresh array.
-        weight = q_clear * np.float32(-1.0 / PATCH_BAND_M)
-        weight += (np.float32(1.0) + np.where(found, clear_min, np.float32(0.0)) / np.float32(PATCH_BAND_M))[:, None]
-        np.maximum(weight, np.float32(0.0), out=weight)
-        weight *= q_spacing
-        weight *= disc  # 0 outside the disc
-        weight[blocked] = 0.0
-        weight_sum = np.maximum(weight.sum(axis=1).astype(float), 1e-12)
-        match_x = np.einsum("ij,ij->i", weight, qx).astype(float) / weight_sum
-        match_y = np.einsum("ij,ij->i", weight, qy).astype(float) / weight_sum
-        return match_x, match_y, found
 
     def update(self, ranges_m: npt.ArrayLike, speed_mps: npt.ArrayLike, yaw_rate_radps: npt.ArrayLike) -> NearMissState:
         """Process one scan per robot: (N, B) ranges, (N,) forward speed and (N,) yaw rate.
@@ -499,133 +427,54 @@ class NearMissMonitor:
         ranges = np.asarray(ranges_m)
         if ranges.shape != (self.num_envs, self.num_beams):
             raise ValueError(f"ranges_m must have shape ({self.num_envs}, {self.num_beams}), got {ranges.shape}")
+        if ranges.dtype not in (np.float32, np.float64) or not ranges.flags.c_contiguous:
+            ranges = np.ascontiguousarray(ranges, dtype=np.float64)
         v = self._vector(speed_mps, "speed_mps")
         w = self._vector(yaw_rate_radps, "yaw_rate_radps")
-        cfg, dt, n = self.cfg, self.dt_s, self.num_envs
-        hx, hy = self._half_x_m, self._half_y_m
-        band = PATCH_BAND_M
-
-        # (1) points and clearance; invalid beams sit far away instead of NaN.
-        valid = _valid_ranges(ranges, self.robot.lidar_range_min_m, self.robot.lidar_range_max_m)
-        r = ranges.astype(np.float32)  # a copy: invalid beams are overwritten below
-        np.putmask(r, ~valid, np.float32(_FAR_M))
-        x = r * self._cos
-        if self._lidar_x_m != 0.0:
-            x += np.float32(self._lidar_x_m)
-        y = r * self._sin
-        nearest = np.argmin(self._clearance_sq(x, y), axis=1)
-
-        # (2) the cluster around the nearest beam, within the gate, and its closest patch.
-        idx = nearest[:, None] + self._offsets
-        outside = None if self._wraps else (idx < 0) | (idx >= self.num_beams)
-        flat = self._beam_table[idx + self._table_zero] + self._row_base
-        win_r = np.take(r, flat)
-        if outside is not None:
-            win_r[outside] = _FAR_M
-        win_x = np.take(x, flat)
-        win_y = np.take(y, flat)
-        h = self._half_width
-        star_x, star_y = win_x[:, h], win_y[:, h]
-        clear_min = _clearance_xy(star_x, star_y, hx, hy)
-        seen = win_r[:, h] < 0.5 * _FAR_M
-        gate_m = (cfg.max_obstacle_speed_mps + np.abs(v)) * dt + GATE_SLACK_M
-        link = np.abs(np.diff(win_r, axis=1)) < cfg.cluster_gap_m
-        after = np.logical_and.accumulate(link[:, h:], axis=1)
-        before = np.logical_and.accumulate(link[:, :h][:, ::-1], axis=1)[:, ::-1]
-        in_cluster = np.concatenate([before, np.ones((n, 1), dtype=bool), after], axis=1)
-        weight = np.maximum(1.0 - (_clearance_xy(win_x, win_y, hx, hy) - clear_min[:, None]) / band, 0.0)
-        weight *= in_cluster
-        win_dist = np.sqrt((win_x - star_x[:, None]) ** 2 + (win_y - star_y[:, None]) ** 2)
-        weight *= np.clip((gate_m[:, None] - win_dist) / (GATE_TAPER * gate_m[:, None]), 0.0, 1.0)
-        weight *= _surface_spacing(win_x, win_y, cfg.cluster_gap_m)
-        weight_sum = np.maximum(weight.sum(axis=1), 1e-12)
-        rep_x = np.einsum("ij,ij->i", weight, win_x) / weight_sum
-        rep_y = np.einsum("ij,ij->i", weight, win_y) / weight_sum
-
-        # (3) previous points in the current robot frame, from a window of beams around where
-        # p*'s direction was one scan ago (the yaw turns beam indices; parallax is the margin).
-        dtheta = w * dt
-        shift = np.rint(dtheta / self._increment_rad).astype(np.int64)
-        if self._wraps:
-            shift %= self.num_beams
-        else:
-            np.clip(shift, -self.num_beams, self.num_beams, out=shift)
-        pidx = (nearest + shift)[:, None] + self._prev_offsets
-        p_outside = None if self._wraps else (pidx < 0) | (pidx >= self.num_beams)
-        pflat = self._beam_table[pidx + self._table_zero] + self._row_base
-        px = np.take(self._prev_x, pflat)
-        py = np.take(self._prev_y, pflat)
-        if p_outside is not None:
-            px[p_outside] = _FAR_M
-        cos_d = np.cos(dtheta).astype(np.float32)[:, None]
-        sin_d = np.sin(dtheta).astype(np.float32)[:, None]
-        step_m = v * dt
-        px -= (step_m * np.cos(0.5 * dtheta)).astype(np.float32)[:, None]
-        py -= (step_m * np.sin(0.5 * dtheta)).astype(np.float32)[:, None]
-        qx = cos_d * px
-        qx += sin_d * py
-        qy = cos_d * py
-        qy -= sin_d * px
-
-        # (4) the same obstacle one scan ago: previous points in the cone and gate disc around p*,
-        # then once more with the disc moved by the displacement found, so that the disc cuts the
-        # obstacle at the same place in both scans.
-        ray_x = (star_x - self._lidar_x_m).astype(np.float32)
-        ray_y = star_y.astype(np.float32)
-        ray_norm = np.maximum(np.hypot(ray_x, ray_y), np.float32(1e-6))
-        lx = qx - np.float32(self._lidar_x_m) if self._lidar_x_m != 0.0 else qx
-        dot = lx * (ray_x / ray_norm)[:, None]
-        dot += qy * (ray_y / ray_norm)[:, None]
-        dist = lx * lx
-        dist += qy * qy
-        np.sqrt(dist, out=dist)
-        dist *= np.float32(self._cone_cos)
-        in_cone = dot >= dist
-        q_clear = np.sqrt(self._clearance_sq(qx, qy))
-        q_spacing = _surface_spacing(qx, qy, np.float32(cfg.cluster_gap_m))
-        gate32 = gate_m.astype(np.float32)[:, None]
-        match_x, match_y, found = self._match(qx, qy, q_clear, q_spacing, in_cone, star_x, star_y, gate32)
-        matched = seen & self._has_prev & found
-        shift_x = np.where(matched, rep_x - match_x, 0.0)
-        shift_y = np.where(matched, rep_y - match_y, 0.0)
-        match_x, match_y, found = self._match(
-            qx, qy, q_clear, q_spacing, in_cone, star_x - shift_x, star_y - shift_y, gate32
+        n = self.num_envs
+        clearance = np.empty(n)
+        nearest = np.empty(n, dtype=np.int64)
+        velocity = np.empty((2, n))
+        obstacle_closing = np.empty(n)
+        closing = np.empty(n)
+        track_nearest(
+            ranges,
+            v,
+            w,
+            self._has_prev,
+            self._prev_x,
+            self._prev_y,
+            self._cur_x,
+            self._cur_y,
+            self._cos,
+            self._sin,
+            self._geometry,
+            self._settings,
+            self._wraps,
+            self._half_width,
+            self._prev_half_width,
+            clearance,
+            nearest,
+            velocity[0],
+            velocity[1],
+            obstacle_closing,
+            closing,
         )
-        matched &= found
+        self._prev_x, self._cur_x = self._cur_x, self._prev_x
+        self._prev_y, self._cur_y = self._cur_y, self._prev_y
+        self._has_prev[:] = True
 
-        # (5) obstacle velocity, its radial part, and the robot's own closing speed.
-        vel_x = np.where(matched, (rep_x - match_x) / dt, 0.0)
-        vel_y = np.where(matched, (rep_y - match_y) / dt, 0.0)
-        foot_x = np.clip(rep_x, -hx, hx)
-        foot_y = np.clip(rep_y, -hy, hy)
-        ux, uy = rep_x - foot_x, rep_y - foot_y
-        # A tracked point inside the footprint: take the direction from the robot's centre instead.
-        inner = np.hypot(ux, uy) < 1e-9
-        ux = np.where(inner, rep_x, ux)
-        uy = np.where(inner, rep_y, uy)
-        norm = np.hypot(ux, uy)
-        ux = np.where(norm > 1e-12, ux / np.maximum(norm, 1e-12), 1.0)
-        uy = np.where(norm > 1e-12, uy / np.maximum(norm, 1e-12), 0.0)
-        obstacle_closing = -(vel_x * ux + vel_y * uy)
-        obstacle_closing[~seen | (obstacle_closing < CLOSING_DEADBAND_MPS)] = 0.0
-        # Each side's part counts only when it closes: the robot driving away from a person who walks
-        # after it is not credited (conservative, and what a safety scanner's field assumes).
-        closing = obstacle_closing + np.maximum((v - w * foot_y) * ux + (w * foot_x) * uy, 0.0)
-        closing[~seen | (closing < CLOSING_DEADBAND_MPS)] = 0.0
-
-        clearance = np.where(seen, clear_min, np.inf)
+        cfg = self.cfg
         ttc = time_to_collision_s(clearance, closing)
         msd = minimum_safe_distance_m(v, obstacle_closing, self.robot.max_decel_mps2, cfg)
         penalty = near_miss_penalty(clearance, msd, ttc, cfg)
+        seen = nearest >= 0
         in_danger = seen & ((clearance < msd) | (ttc < cfg.ttc_limit_s))
-
-        self._prev_x, self._prev_y = x, y  # fresh arrays each step: no copy needed
-        self._has_prev[:] = True
         return NearMissState(
             clearance_m=clearance,
-            nearest_beam=np.where(seen, nearest, -1).astype(np.int64),
+            nearest_beam=nearest,
             closing_speed_mps=closing,
-            obstacle_velocity_mps=np.stack([vel_x, vel_y], axis=1),
+            obstacle_velocity_mps=velocity.T,
             obstacle_closing_speed_mps=obstacle_closing,
             ttc_s=ttc,
             msd_m=msd,

@@ -23,9 +23,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import yaml
+from numba import njit
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.rng import BatchRNG
+from warehouse_mj.rng import BatchRNG, noise_tables
 
 PRESETS_DIR = Path(__file__).resolve().parent / "presets" / "randomization"
 
@@ -238,6 +239,39 @@ def latency_steps(latency_ms: np.ndarray, timestep_s: float) -> np.ndarray:
 
 
 # ----- sensor terms: in the per-step loop ---------------------------------------------------
+@njit(cache=True)
+def _corrupt(
+    ranges_m: np.ndarray,
+    noise_std_m: np.ndarray,
+    noise_at: np.ndarray,
+    normals: np.ndarray,
+    dropout_fraction: np.ndarray,
+    dropout_at: np.ndarray,
+    uniforms: np.ndarray,
+    no_return_m: float,
+) -> None:
+    """corrupt_scan's loop, compiled (a dozen array passes as numpy); an empty offset array skips a term.
+
+    Row i's noise is the window of the normals table at noise_at[i] scaled by its std (rounded to
+    float32, like the table), added to the beams that saw something and kept >= 0; a beam whose
+    uniform at dropout_at[i] is below its fraction then reads as no return.
+    """
+    num_envs, num_beams = ranges_m.shape
+    for i in range(num_envs):
+        if len(noise_at):
+            std = noise_std_m[i]
+            start = noise_at[i]
+            for b in range(num_beams):
+                if ranges_m[i, b] > 0.0:
+                    ranges_m[i, b] = max(ranges_m[i, b] + np.float32(normals[start + b] * std), 0.0)
+        if len(dropout_at):
+            fraction = dropout_fraction[i]
+            start = dropout_at[i]
+            for b in range(num_beams):
+                if uniforms[start + b] < fraction:
+                    ranges_m[i, b] = no_return_m
+
+
 def corrupt_scan(
     ranges_m: np.ndarray,
     noise_std_m: np.ndarray,
@@ -254,13 +288,17 @@ def corrupt_scan(
     drawn from must not depend on other environments of the batch, or env i's numbers would.
     With ``ids``, ranges_m holds only those environments' rows and only their streams advance.
     """
-    if noise_rng is not None:
-        valid = ranges_m > 0.0
-        noise = noise_rng.normal_window(ranges_m.shape[1], ids=ids)
-        noise *= noise_std_m[:, None]
-        np.add(ranges_m, noise, out=ranges_m, where=valid)
-        np.maximum(ranges_m, 0.0, out=ranges_m, where=valid)
-    if dropout_rng is not None:
-        dropped = dropout_rng.uniform_window(ranges_m.shape[1], ids=ids) < dropout_fraction[:, None]
-        np.copyto(ranges_m, no_return_m, where=dropped)
+    normals, uniforms = noise_tables()
+    width = ranges_m.shape[1]
+    none = np.zeros(0, dtype=np.int64)
+    _corrupt(
+        ranges_m,
+        noise_std_m,
+        none if noise_rng is None else noise_rng.window_offsets(width, ids=ids),
+        normals,
+        dropout_fraction,
+        none if dropout_rng is None else dropout_rng.window_offsets(width, ids=ids),
+        uniforms,
+        no_return_m,
+    )
     return ranges_m

@@ -31,7 +31,7 @@ _TABLE_SEED = 0x5EED_1DA2
 
 
 @lru_cache(maxsize=1)
-def _tables(max_width: int = 4096) -> tuple[np.ndarray, np.ndarray]:
+def noise_tables(max_width: int = 4096) -> tuple[np.ndarray, np.ndarray]:
     """Fixed tables of standard normals and uniforms (float32), padded so any window fits."""
     rng = np.random.default_rng(_TABLE_SEED)
     normals = rng.standard_normal(_TABLE_SIZE + max_width, dtype=np.float32)
@@ -94,21 +94,13 @@ class BatchRNG:
         values = np.concatenate([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
         return values[:, :count].reshape((high.shape[0], *shape))
 
-    def _window(self, table: np.ndarray, width: int, ids: np.ndarray | None) -> np.ndarray:
-        if width > len(table) - _TABLE_SIZE:
-            raise ValueError(f"window of {width} values is wider than the noise table's padding")
-        offsets = (self.uniform((1,), ids)[:, 0] * _TABLE_SIZE).astype(np.int64)
-        # rows of a strided view: each draw copies one contiguous run of the table
-        return np.lib.stride_tricks.sliding_window_view(table, width)[offsets]
+    def window_offsets(self, width: int, ids: np.ndarray | None = None) -> np.ndarray:
+        """(n_envs,) int64 starts of ``width``-value windows of the noise tables (see noise_tables).
 
-    def normal_window(self, width: int, ids: np.ndarray | None = None) -> np.ndarray:
-        """(n_envs, width) float32 standard normals: a window of a fixed table at a random offset.
-
-        About ten times cheaper than ``normal`` for sensor noise in the per-step loop; two draws
-        overlap only if their offsets fall within ``width`` of each other (chance width / 2^20).
+        About ten times cheaper than ``normal`` or ``uniform`` for a whole scan of sensor noise:
+        one draw per environment, its window read from a fixed table. Two draws overlap only if
+        their offsets fall within ``width`` of each other (chance width / 2^20).
         """
-        return self._window(_tables()[0], width, ids)
-
-    def uniform_window(self, width: int, ids: np.ndarray | None = None) -> np.ndarray:
-        """(n_envs, width) float32 uniforms in [0, 1), drawn like ``normal_window``."""
-        return self._window(_tables()[1], width, ids)
+        if width > len(noise_tables()[0]) - _TABLE_SIZE:
+            raise ValueError(f"window of {width} values is wider than the noise table's padding")
+        return (self.uniform((1,), ids)[:, 0] * _TABLE_SIZE).astype(np.int64)

@@ -6,7 +6,8 @@ import pytest
 from warehouse_mj.errors import UserError
 from warehouse_mj.layout import PRESETS, generate_layout
 from warehouse_mj.obstacles.debris import place_debris
-from warehouse_mj.obstacles.people import PeopleConfig, PeopleSim, _box_distance
+from warehouse_mj.obstacles.people import PeopleConfig, PeopleSim
+from warehouse_mj.obstacles.walk import box_distance, nearest_box
 from warehouse_mj.rng import BatchRNG
 
 
@@ -182,13 +183,9 @@ def test_people_walk_around_debris(layouts, robot):
         if step:
             sim.step(rng)
         for env, debris in enumerate(pieces):
-            d = _box_distance(
-                sim.xy[env : env + 1],
-                debris.center_xy[None],
-                np.cos(debris.yaw_rad)[None],
-                np.sin(debris.yaw_rad)[None],
-                debris.half_size_m[None, :, :2],
-            )
+            cos, sin = np.cos(debris.yaw_rad), np.sin(debris.yaw_rad)
+            half = np.ascontiguousarray(debris.half_size_m[:, :2])
+            d = np.array([nearest_box(x, y, debris.center_xy, cos, sin, half)[1] for x, y in sim.xy[env]])
             assert d.min() >= cfg.radius_m + cfg.clearance_margin_m
             closest = min(closest, float(d.min()))
     assert closest < 0.5  # they did come by the debris
@@ -198,10 +195,16 @@ def test_people_walk_around_debris(layouts, robot):
 
 
 def test_box_distance_is_signed_distance_to_a_rotated_box():
-    center = np.array([[[1.0, 2.0]]])
-    half = np.array([[[0.5, 0.25]]])
-    points = np.array([[[1.0, 2.0], [2.0, 2.0], [1.0, 3.0], [1.6, 2.35], [1.0, 2.1]]])
-    d = _box_distance(points, center, np.ones((1, 1)), np.zeros((1, 1)), half)[0, :, 0]
+    points = [(1.0, 2.0), (2.0, 2.0), (1.0, 3.0), (1.6, 2.35), (1.0, 2.1)]
+    d = [box_distance(x, y, 1.0, 2.0, 1.0, 0.0, 0.5, 0.25) for x, y in points]
     np.testing.assert_allclose(d, [-0.25, 0.5, 0.75, np.hypot(0.1, 0.1), -0.15])
-    turned = _box_distance(points, center, np.zeros((1, 1)), np.ones((1, 1)), half)[0, :, 0]  # 90 degrees
-    np.testing.assert_allclose(turned[:3], [-0.25, 0.75, 0.5])
+    turned = [box_distance(x, y, 1.0, 2.0, 0.0, 1.0, 0.5, 0.25) for x, y in points[:3]]  # 90 degrees
+    np.testing.assert_allclose(turned, [-0.25, 0.75, 0.5])
+
+
+def test_nearest_box_picks_the_closest_piece():
+    centers = np.array([[0.0, 0.0], [3.0, 0.0]])
+    half = np.array([[0.5, 0.5], [0.25, 0.25]])
+    index, distance = nearest_box(2.5, 0.0, centers, np.ones(2), np.zeros(2), half)
+    assert index == 1 and distance == pytest.approx(0.25)
+    assert nearest_box(0.0, 0.0, np.zeros((0, 2)), np.ones(0), np.zeros(0), np.zeros((0, 2)))[1] == np.inf

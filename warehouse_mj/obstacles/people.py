@@ -38,6 +38,7 @@ import numpy as np
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.obstacles.density import check_count, check_positive, check_range
+from warehouse_mj.obstacles.walk import nearest_box, walk_step
 from warehouse_mj.rng import BatchRNG
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
@@ -89,24 +90,6 @@ def _signed_distance(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
     return sdf.ravel(), np.arctan2(grad_y, grad_x).ravel()
 
 
-def _box_distance(
-    points: np.ndarray, center: np.ndarray, cos_yaw: np.ndarray, sin_yaw: np.ndarray, half: np.ndarray
-) -> np.ndarray:
-    """Signed distance (m) from points (N, P, 2) to rotated boxes (N, D, ...): (N, P, D)."""
-    dx = points[:, :, None, 0] - center[:, None, :, 0]
-    dy = points[:, :, None, 1] - center[:, None, :, 1]
-    c, s = cos_yaw[:, None, :], sin_yaw[:, None, :]
-    qx = np.abs(c * dx + s * dy) - half[:, None, :, 0]
-    qy = np.abs(-s * dx + c * dy) - half[:, None, :, 1]
-    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-    return outside + np.minimum(np.maximum(qx, qy), 0.0)
-
-
-def _wrap(angle_rad: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi)."""
-    return (angle_rad + np.pi) % (2.0 * np.pi) - np.pi
-
-
 class PeopleSim:
     """People of ``num_envs`` environments on one layout, ``num_people`` per environment.
 
@@ -152,8 +135,23 @@ class PeopleSim:
         self.walk_speed_mps = np.zeros(shape)
         self.speed_mps = np.zeros(shape)
         self.pause_left_s = np.zeros(shape)
-        self._not_self = ~np.eye(self.num_people, dtype=bool)
-        self._earlier = np.tril(self._not_self)  # [i, j]: j < i
+        lo, hi = cfg.pause_duration_s
+        # the compiled step's constants, in walk_step's order
+        self._walk_settings = np.array(
+            [
+                self.dt_s,
+                cfg.pause_rate_per_s,
+                lo,
+                hi,
+                cfg.turn_noise_radps * math.sqrt(self.dt_s),
+                cfg.lookahead_m,
+                cfg.max_turn_rate_radps * self.dt_s,
+                self.min_clearance_m,
+                self.min_separation_m,
+                # pairs farther apart than this cannot clash in one step
+                self.min_separation_m + 2.0 * cfg.speed_range_mps[1] * self.dt_s,
+            ]
+        )
         # Debris of each environment, padded to the largest count (unused slots far away).
         self._debris_xy = np.full((self.num_envs, 0, 2), _NO_BOX_XY)
         self._debris_cos = np.ones((self.num_envs, 0))
@@ -206,7 +204,7 @@ class PeopleSim:
         cfg, res = self.cfg, 1.0 / self._inv_res
         keep_m = keepout_radius_m + cfg.radius_m
         for slot, (env, gen) in enumerate(zip(ids, generators, strict=True)):
-            boxes = self._debris_boxes(np.array([env]))
+            boxes = (self._debris_xy[env], self._debris_cos[env], self._debris_sin[env], self._debris_half[env])
             placed = np.zeros((self.num_people, 2))
             for person in range(self.num_people):
                 for _ in range(_SPAWN_TRIES):
@@ -219,7 +217,7 @@ class PeopleSim:
                         continue
                     if person and np.any(np.linalg.norm(placed[:person] - point, axis=1) < self.min_separation_m):
                         continue
-                    if np.any(_box_distance(point[None, None], *boxes) <= self.min_clearance_m):
+                    if nearest_box(point[0], point[1], *boxes)[1] <= self.min_clearance_m:
                         continue
                     placed[person] = point
                     break
@@ -238,75 +236,43 @@ class PeopleSim:
 
     # ----- step ------------------------------------------------------------------------------
     def step(self, rng: BatchRNG) -> None:
-        """Advance every environment's people by dt_s (two BatchRNG calls per environment)."""
+        """Advance every environment's people by dt_s (two BatchRNG calls per environment).
+
+        The rules are those of the module docstring, in this order: pauses; the heading's random
+        walk and the turn away from an obstacle (rack or debris) at the lookahead point; the move,
+        refused into low clearance, off the floor, into debris or too close to another person
+        (keep-apart, see ``obstacles.walk``); a refused walker turns away from the nearest
+        obstacle, give or take 90 degrees. The loop is compiled (``obstacles.walk.walk_step``).
+        """
         if self.num_people == 0:
             return
-        cfg, dt = self.cfg, self.dt_s
-        self.previous_xy[...] = self.xy
         uniforms = rng.uniform((self.num_people, 3))  # pause start, pause length, turn when blocked
         noise = rng.normal((self.num_people,))
-
-        # Pauses: count down, and start new ones at pause_rate_per_s.
-        paused = self.pause_left_s > 0.0
-        start = ~paused & (uniforms[..., 0] < cfg.pause_rate_per_s * dt)
-        lo, hi = cfg.pause_duration_s
-        self.pause_left_s = np.where(start, lo + (hi - lo) * uniforms[..., 1], np.maximum(self.pause_left_s - dt, 0.0))
-        walking = self.pause_left_s <= 0.0
-
-        # Heading: random walk, then steer away from an obstacle close to the lookahead point.
-        heading = self.heading_rad + cfg.turn_noise_radps * math.sqrt(dt) * noise
-        cos_h, sin_h = np.cos(heading), np.sin(heading)
-        ahead = np.stack([self.xy[..., 0] + cfg.lookahead_m * cos_h, self.xy[..., 1] + cfg.lookahead_m * sin_h], -1)
-        cells = self._cells(ahead)
-        near = self._sdf[cells] < self.min_clearance_m
-        away = self._away_rad[cells]
-        env, who = self._near_debris()
-        if env.size:
-            # Debris ahead: turn away from the nearest piece's centre, where it is nearer than the racks.
-            boxes = self._debris_boxes(env)
-            d_box = _box_distance(ahead[env, who][:, None], *boxes)[:, 0]
-            nearest = np.argmin(d_box, axis=1)
-            d_near = d_box[np.arange(env.size), nearest]
-            center = boxes[0][np.arange(env.size), nearest]
-            from_box = np.arctan2(ahead[env, who, 1] - center[:, 1], ahead[env, who, 0] - center[:, 0])
-            by_box = (d_near < self.min_clearance_m) & (d_near < self._sdf[cells[env, who]])
-            near[env, who] |= by_box
-            away[env, who] = np.where(by_box, from_box, away[env, who])
-        max_turn = cfg.max_turn_rate_radps * dt
-        heading = np.where(near, heading + np.minimum(np.maximum(_wrap(away - heading), -max_turn), max_turn), heading)
-        cos_h, sin_h = np.cos(heading), np.sin(heading)
-
-        # Proposed move, and the checks that refuse it.
-        step_m = np.where(walking, self.walk_speed_mps * dt, 0.0)
-        proposal = np.stack([self.xy[..., 0] + step_m * cos_h, self.xy[..., 1] + step_m * sin_h], -1)
-        ok = walking & (self._sdf[self._cells(proposal)] >= self.min_clearance_m)
-        ok &= np.all((proposal >= self._lo) & (proposal <= self._hi), axis=-1)
-        if env.size:
-            d_box = _box_distance(proposal[env, who][:, None], *boxes)[:, 0]
-            ok[env, who] &= np.all(d_box >= self.min_clearance_m, axis=1)
-        ok = self._keep_apart(proposal, ok)
-
-        self.xy = np.where(ok[..., None], proposal, self.xy)
-        # A walker that could not move turns: away from the nearest obstacle, give or take 90 degrees.
-        blocked = walking & ~ok
-        here = self._cells(self.xy)
-        escape = self._away_rad[here] + (uniforms[..., 2] - 0.5) * math.pi
-        self.heading_rad = _wrap(np.where(blocked, escape, heading))
-        self.speed_mps = np.where(ok, self.walk_speed_mps, 0.0)
-        self.velocity_xy = (self.xy - self.previous_xy) / dt
-
-    def _near_debris(self) -> tuple[np.ndarray, np.ndarray]:
-        """(env, person) indices of the people this step's debris checks can concern."""
-        if self._debris_xy.shape[1] == 0:
-            return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
-        dx = self.xy[:, :, None, 0] - self._debris_xy[:, None, :, 0]
-        dy = self.xy[:, :, None, 1] - self._debris_xy[:, None, :, 1]
-        close = np.any(dx * dx + dy * dy < self._debris_reach2[:, None, :], axis=2)
-        return np.nonzero(close)
-
-    def _debris_boxes(self, env: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Debris centres, cos and sin of yaw and half sizes of the given environments (one row each)."""
-        return self._debris_xy[env], self._debris_cos[env], self._debris_sin[env], self._debris_half[env]
+        walk_step(
+            self.xy,
+            self.previous_xy,
+            self.velocity_xy,
+            self.heading_rad,
+            self.walk_speed_mps,
+            self.speed_mps,
+            self.pause_left_s,
+            uniforms,
+            noise,
+            self._sdf,
+            self._away_rad,
+            self._origin,
+            self._inv_res,
+            self._rows,
+            self._cols,
+            self._lo,
+            self._hi,
+            self._debris_xy,
+            self._debris_cos,
+            self._debris_sin,
+            self._debris_half,
+            self._debris_reach2,
+            self._walk_settings,
+        )
 
     def _set_debris(self, ids: np.ndarray, debris: Sequence[Debris] | None) -> None:
         """Store the debris footprints of environments ids (None: no debris there)."""
@@ -338,41 +304,6 @@ class PeopleSim:
         reach = np.hypot(self._debris_half[..., 0], self._debris_half[..., 1])
         reach += self.cfg.lookahead_m + self.min_clearance_m + self.cfg.speed_range_mps[1] * self.dt_s + 0.1
         self._debris_reach2 = reach * reach
-
-    def _keep_apart(self, proposal: np.ndarray, ok: np.ndarray) -> np.ndarray:
-        """Refuse moves that bring two people closer than min_separation_m while that close.
-
-        First each accepted move is checked against the others' current positions, then pairs
-        of accepted moves against each other (the later person of a clashing pair stays). After
-        this, a pair closer than min_separation_m never gets closer, and a pair farther apart
-        never gets within it. Only environments with a pair close enough to clash are checked.
-        """
-        if self.num_people < 2:
-            return ok
-        x, y = self.xy[..., 0], self.xy[..., 1]
-        dx = x[:, :, None] - x[:, None, :]
-        dy = y[:, :, None] - y[:, None, :]
-        now2 = dx * dx + dy * dy
-        reach_m = self.min_separation_m + 2.0 * self.cfg.speed_range_mps[1] * self.dt_s
-        near = (now2 < reach_m * reach_m) & self._not_self
-        envs = np.flatnonzero(near.any(axis=(1, 2)))
-        if envs.size == 0:
-            return ok
-        d2_min = self.min_separation_m**2
-        now2, near, sub_ok = now2[envs], near[envs], ok[envs]
-        px, py = proposal[envs, :, 0], proposal[envs, :, 1]
-        x, y = x[envs], y[envs]
-        mx = px[:, :, None] - x[:, None, :]
-        my = py[:, :, None] - y[:, None, :]
-        moved2 = mx * mx + my * my
-        sub_ok = sub_ok & ~np.any(near & (moved2 < d2_min) & (moved2 < now2), axis=2)
-        bx = px[:, :, None] - px[:, None, :]
-        by = py[:, :, None] - py[:, None, :]
-        both2 = bx * bx + by * by
-        clash = near & self._earlier & (both2 < d2_min) & (both2 < now2) & sub_ok[:, :, None] & sub_ok[:, None, :]
-        ok = ok.copy()
-        ok[envs] = sub_ok & ~np.any(clash, axis=2)
-        return ok
 
 
 __all__ = ["PeopleConfig", "PeopleSim"]

@@ -22,6 +22,7 @@ from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -335,6 +336,57 @@ class RoutePlanner:
         return Route(points, float(seg_len.sum()), spacing_m)
 
 
+@njit(cache=True)
+def _follow(
+    xy: np.ndarray,
+    points_m: np.ndarray,
+    along_m: np.ndarray,
+    last: np.ndarray,
+    route_length_m: np.ndarray,
+    progress_index: np.ndarray,
+    window: int,
+    window_m: float,
+    lookahead_m: float,
+    subgoal: np.ndarray,
+    remaining: np.ndarray,
+) -> None:
+    """RouteFollower.update's loop, compiled: one window of route points per robot.
+
+    Window entries past a route's goal repeat the goal (as the padding does), so counts over
+    the window and the interpolation bracket are those of the padded arrays.
+    """
+    for i in range(len(xy)):
+        start = progress_index[i]
+        start_along = along_m[i, min(start, last[i])]
+        best_k = 0
+        best_d2 = math.inf
+        for k in range(window):
+            j = min(start + k, last[i])
+            if along_m[i, j] > start_along + window_m:
+                continue
+            dx = points_m[i, j, 0] - xy[i, 0]
+            dy = points_m[i, j, 1] - xy[i, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < best_d2:
+                best_d2 = d2
+                best_k = k
+        progress = min(start + best_k, last[i])
+        progress_index[i] = progress
+        progress_m = along_m[i, progress]
+        target_m = min(progress_m + lookahead_m, route_length_m[i])
+        count = 0
+        for k in range(window):
+            if along_m[i, min(start + k, last[i])] <= target_m:
+                count += 1
+        lo = min(start + min(count - 1, window - 2), last[i])
+        hi = min(start + min(count - 1, window - 2) + 1, last[i])
+        span = along_m[i, hi] - along_m[i, lo]
+        frac = min(max((target_m - along_m[i, lo]) / (span if span > 0.0 else 1.0), 0.0), 1.0)
+        for c in range(2):
+            subgoal[i, c] = points_m[i, lo, c] + frac * (points_m[i, hi, c] - points_m[i, lo, c])
+        remaining[i] = route_length_m[i] - progress_m + math.sqrt(best_d2)
+
+
 class RouteFollower:
     """Tracks N robots along N routes (vectorized): progress index, distance along the route, lookahead subgoal.
 
@@ -406,30 +458,20 @@ class RouteFollower:
         if not self._has_route.all():
             missing = np.flatnonzero(~self._has_route).tolist()
             raise RuntimeError(f"RouteFollower.update before set_route for envs {missing}")
-        xy = np.asarray(xy, dtype=float)
-        rows = self._rows
-        idx = self.progress_index[:, None] + np.arange(self._window)
-        np.minimum(idx, self._last[:, None], out=idx)
-        flat = idx + (rows * self._capacity)[:, None]
-        pts = self._points_m.reshape(-1, 2)[flat]  # (N, W, 2)
-        along = self._along_m.ravel()[flat]  # (N, W)
-
-        dx = pts[..., 0] - xy[:, :1]
-        dy = pts[..., 1] - xy[:, 1:]
-        d2 = dx * dx + dy * dy
-        d2[along > along[:, :1] + self.window_m] = np.inf
-        k = np.argmin(d2, axis=1)
-        self.progress_index[:] = idx[rows, k]
-        progress_m = along[rows, k]
-
-        target_m = np.minimum(progress_m + self.lookahead_m, self.route_length_m)
-        lo = np.minimum(np.count_nonzero(along <= target_m[:, None], axis=1) - 1, self._window - 2)
-        hi = lo + 1
-        along_lo, along_hi = along[rows, lo], along[rows, hi]
-        span = along_hi - along_lo
-        frac = np.clip((target_m - along_lo) / np.where(span > 0, span, 1.0), 0.0, 1.0)
-        pts_lo = pts[rows, lo]
-        subgoal = pts_lo + frac[:, None] * (pts[rows, hi] - pts_lo)
-
-        remaining = self.route_length_m - progress_m + np.sqrt(d2[rows, k])
+        xy = np.ascontiguousarray(xy, dtype=np.float64)
+        subgoal = np.empty((self.num_envs, 2))
+        remaining = np.empty(self.num_envs)
+        _follow(
+            xy,
+            self._points_m,
+            self._along_m,
+            self._last,
+            self.route_length_m,
+            self.progress_index,
+            self._window,
+            self.window_m,
+            self.lookahead_m,
+            subgoal,
+            remaining,
+        )
         return subgoal, remaining
