@@ -54,6 +54,7 @@ from scipy.spatial import cKDTree
 from warehouse_mj.errors import UserError
 from warehouse_mj.geometry import line_parameters
 from warehouse_mj.obstacles.density import check_count, check_positive, check_range, is_count
+from warehouse_mj.obstacles.traffic import track_poses, traffic_step
 from warehouse_mj.rng import BatchRNG
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
@@ -501,7 +502,15 @@ class AGVSim:
                 mine = self.track_of == t
                 self._involved[mine, z.index] = True
                 self._entry[mine, z.index] = (z.arc_m[side] - z.half_length_m) % self.paths[t].length_m
-        self._zone_agvs = [np.flatnonzero(self._involved[:, z.index]) for z in self.zones]
+        zone_agvs = [np.flatnonzero(self._involved[:, z.index]) for z in self.zones]
+        self._zone_agv_count = np.array([len(a) for a in zone_agvs], dtype=np.intp)
+        self._zone_agvs = np.zeros((num_zones, max((len(a) for a in zone_agvs), default=0)), dtype=np.intp)
+        for z, agvs in enumerate(zone_agvs):
+            self._zone_agvs[z, : len(agvs)] = agvs
+        cfg = self.cfg
+        self._traffic_settings = np.array(
+            [self.dt_s, cfg.spacing_m, cfg.stop_margin_m, self.request_distance_m, cfg.accel_mps2, cfg.decel_mps2]
+        )
 
     # ----- reset -----------------------------------------------------------------------------
     def reset(
@@ -574,76 +583,55 @@ class AGVSim:
 
     # ----- step ------------------------------------------------------------------------------
     def _pose(self, arc_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Positions (..., K, 2) and yaws (..., K) at arc positions (..., K) in [0, length)."""
-        x = arc_m * self._inv_ds
-        i = np.minimum(np.floor(x).astype(np.intp), self._samples - 1)
-        f = (x - i)[..., None]
-        flat = self._sample_offset + i
-        xy = self._path_xy[flat] * (1.0 - f) + self._path_xy[flat + 1] * f
-        t = self._path_tangent[flat] * (1.0 - f) + self._path_tangent[flat + 1] * f
-        return xy, np.arctan2(t[..., 1], t[..., 0])
+        """Positions (N, K, 2) and yaws (N, K) at arc positions (N, K) in [0, length)."""
+        arc_m = np.ascontiguousarray(arc_m, dtype=np.float64)
+        xy = np.empty((*arc_m.shape, 2))
+        yaw = np.empty(arc_m.shape)
+        track_poses(arc_m, self._inv_ds, self._samples, self._sample_offset, self._path_xy, self._path_tangent, xy, yaw)
+        return xy, yaw
 
     def step(self, rng: BatchRNG | None = None) -> None:
-        """Advance every environment's AGVs by dt_s. AGV motion is deterministic: rng is unused."""
+        """Advance every environment's AGVs by dt_s. AGV motion is deterministic: rng is unused.
+
+        Per AGV: the arc gap to the AGV ahead on its track and the distance to the entry of its
+        next crossing zone; zone reservations (release the zones left behind, then grant at most
+        one request per zone, zones in index order, the nearest asking AGV first); the speed from
+        which it can stop short of the AGV ahead (and of an unreserved zone), within its
+        acceleration and cruise speed; the move along the track. Compiled:
+        ``obstacles.traffic.traffic_step``.
+        """
         del rng
         if self.num_agvs == 0:
             return
-        cfg, dt = self.cfg, self.dt_s
-        length = self._track_length
-        s = self.arc_m
-        # Arc distance to the AGV ahead (a track's only AGV follows itself a loop ahead).
-        gap_ahead = (s[:, self.leader] - s) % length
-        gap_ahead = np.where(self._self_leader, length, gap_ahead)
-        if self.zones:
-            to_entry = np.where(self._involved, (self._entry - s[..., None]) % length[:, None], np.inf)
-            next_zone = np.argmin(to_entry, axis=2)
-            to_next = np.take_along_axis(to_entry, next_zone[..., None], axis=2)[..., 0]
-            # Room to leave the next zone: the AGV ahead is a spacing beyond its exit.
-            span_next = self._span[next_zone]
-            room = gap_ahead >= to_next + span_next + cfg.spacing_m
-            self._reserve(s, to_entry, room)
-            blocked = self.holding != next_zone
-            self.waiting = blocked & (to_next <= self.request_distance_m)
-        # Distance the AGV may still travel, and the speed from which it can stop within it.
-        free_m = gap_ahead - cfg.spacing_m
-        if self.zones:
-            free_m = np.where(blocked, np.minimum(free_m, to_next - cfg.stop_margin_m), free_m)
-        free_m = np.maximum(free_m, 0.0)
-        b_dt = cfg.decel_mps2 * dt
-        v_stop = np.sqrt(b_dt * b_dt + 2.0 * cfg.decel_mps2 * free_m) - b_dt
-        v = np.minimum(np.minimum(self.speed_mps + cfg.accel_mps2 * dt, self.cruise_speed_mps), v_stop)
-        v = np.maximum(v, 0.0)
-        self.speed_mps = v
-        self.odometer_m += v * dt
-        self.arc_m = (s + v * dt) % length
-        self.previous_xy, self.previous_yaw_rad = self.xy, self.yaw_rad
-        self.xy, self.yaw_rad = self._pose(self.arc_m)
-        self.velocity_xy = v[..., None] * np.stack([np.cos(self.yaw_rad), np.sin(self.yaw_rad)], axis=-1)
-
-    def _reserve(self, s: np.ndarray, to_entry: np.ndarray, room: np.ndarray) -> None:
-        """Release zones their holders have left, then grant at most one request per zone."""
-        length = self._track_length
-        env_index = np.arange(self.num_envs)
-        for z, agvs in enumerate(self._zone_agvs):
-            span = self._span[z]
-            hold = self.holding[:, agvs] == z
-            after_entry = (s[:, agvs] - self._entry[agvs, z]) % length[agvs]
-            left = hold & (after_entry >= span) & (after_entry < span + 0.5 * (length[agvs] - span))
-            self.holding[:, agvs] = np.where(left, -1, self.holding[:, agvs])
-            hold &= ~left
-            owner = np.where(hold.any(axis=1), self.zone_owner[:, z], -1)
-            tracks = self.track_of[agvs]
-            asking = ~hold & (to_entry[:, agvs, z] <= self.request_distance_m)
-            # Whether an AGV of a track other than the owner's asks: then the owner's track may not join.
-            other_asks = np.any(asking & (tracks[None, :] != owner[:, None]), axis=1)
-            allowed = (owner == -1)[:, None] | ((tracks[None, :] == owner[:, None]) & ~other_asks[:, None])
-            eligible = asking & room[:, agvs] & allowed
-            key = np.where(eligible, to_entry[:, agvs, z], np.inf)
-            best = np.argmin(key, axis=1)  # first minimum: ties go to the lower AGV index
-            granted = np.isfinite(key[env_index, best])
-            envs = env_index[granted]
-            self.holding[envs, agvs[best[granted]]] = z
-            self.zone_owner[:, z] = np.where(granted, tracks[best], owner)
+        traffic_step(
+            self.arc_m,
+            self.speed_mps,
+            self.odometer_m,
+            self.cruise_speed_mps,
+            self.holding,
+            self.zone_owner,
+            self.waiting,
+            self.xy,
+            self.yaw_rad,
+            self.previous_xy,
+            self.previous_yaw_rad,
+            self.velocity_xy,
+            self.leader,
+            self._self_leader,
+            self._track_length,
+            self.track_of,
+            self._involved,
+            self._entry,
+            self._span,
+            self._zone_agvs,
+            self._zone_agv_count,
+            self._inv_ds,
+            self._samples,
+            self._sample_offset,
+            self._path_xy,
+            self._path_tangent,
+            self._traffic_settings,
+        )
 
 
 __all__ = ["AGVConfig", "AGVSim", "CrossingZone", "TrackPath", "oriented_boxes_overlap", "rounded_track_path"]
