@@ -269,20 +269,23 @@ class RoutePlanner:
         The cost test is what keeps smoothed routes near aisle centrelines: a bare line-of-sight
         test would pull every route against the racks on the inside of each bend.
         """
-        delta = b_xy - a_xy
-        length = math.hypot(delta[0], delta[1])
-        n = max(2, math.ceil(length / self._los_step_m) + 1)
-        t = np.arange(n) * (1.0 / (n - 1))
-        # Fine cells of the samples (every point of a route lies inside the map); the coarse
-        # cell is the fine cell divided by the factor, the grids being aligned.
-        col = ((a_xy[0] - self._origin_x) + t * delta[0]) * self._inv_fine_res
-        row = ((a_xy[1] - self._origin_y) + t * delta[1]) * self._inv_fine_res
-        col = np.minimum(col.astype(np.int64), self._fine_cols - 1)
-        row = np.minimum(row.astype(np.int64), self._fine_rows - 1)
-        if np.any(self._fine_clearance_m[row * self._fine_cols + col] <= self._los_limit_m):
-            return False
-        cost = self._cost_flat[(row // self._factor) * self.shape[1] + col // self._factor]
-        line_cost = length * (float(cost.sum()) - 0.5 * float(cost[0] + cost[-1])) / (n - 1)
+        line_cost = _segment_cost(
+            float(a_xy[0]),
+            float(a_xy[1]),
+            float(b_xy[0]),
+            float(b_xy[1]),
+            self._los_step_m,
+            self._origin_x,
+            self._origin_y,
+            self._inv_fine_res,
+            self._fine_rows,
+            self._fine_cols,
+            self._fine_clearance_m,
+            self._los_limit_m,
+            self._cost_flat,
+            self._factor,
+            self.shape[1],
+        )
         return line_cost <= path_cost * (1.0 + _SHORTCUT_COST_SLACK) + 1e-9
 
     def _string_pull(self, points: np.ndarray, cum_cost: np.ndarray) -> list[int]:
@@ -334,6 +337,51 @@ class RoutePlanner:
         frac = (np.arange(int(pieces.sum())) - np.repeat(np.cumsum(pieces) - pieces, pieces)) / pieces[seg_index]
         points = np.concatenate([corners[seg_index] + frac[:, None] * seg[seg_index], corners[-1:]])
         return Route(points, float(seg_len.sum()), spacing_m)
+
+
+@njit(cache=True)
+def _segment_cost(
+    ax: float,
+    ay: float,
+    bx: float,
+    by: float,
+    step_m: float,
+    origin_x: float,
+    origin_y: float,
+    inv_fine_res: float,
+    fine_rows: int,
+    fine_cols: int,
+    fine_clearance_m: np.ndarray,
+    clearance_limit_m: float,
+    coarse_cost: np.ndarray,
+    factor: int,
+    coarse_cols: int,
+) -> float:
+    """Cost of the straight segment a-b (trapezoid rule, samples every step_m); inf if it is blocked.
+
+    Blocked: a sample's fine cell has clearance <= clearance_limit_m. Every point of a route lies
+    inside the map, and the coarse cell is the fine cell divided by the factor, the grids being
+    aligned. Compiled: string pulling runs it about 40 times per new route.
+    """
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    n = max(2, math.ceil(length / step_m) + 1)
+    inv = 1.0 / (n - 1)
+    total = 0.0
+    first = last = 0.0
+    for k in range(n):
+        t = k * inv
+        col = min(int(((ax - origin_x) + t * dx) * inv_fine_res), fine_cols - 1)
+        row = min(int(((ay - origin_y) + t * dy) * inv_fine_res), fine_rows - 1)
+        if fine_clearance_m[row * fine_cols + col] <= clearance_limit_m:
+            return math.inf
+        cost = coarse_cost[(row // factor) * coarse_cols + col // factor]
+        total += cost
+        if k == 0:
+            first = cost
+        last = cost
+    return length * (total - 0.5 * (first + last)) / (n - 1)
 
 
 @njit(cache=True)
