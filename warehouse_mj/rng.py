@@ -13,9 +13,11 @@ finaliser, plenty for simulation noise (it is not for cryptography).
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -39,12 +41,42 @@ def noise_tables(max_width: int = 4096) -> tuple[np.ndarray, np.ndarray]:
     return normals, uniforms
 
 
+@njit(cache=True)
 def _splitmix(x: np.ndarray) -> np.ndarray:
     """SplitMix64 finaliser on uint64 arrays (wrapping arithmetic)."""
     z = x + _GOLDEN
     z = (z ^ (z >> np.uint64(30))) * _MIX1
     z = (z ^ (z >> np.uint64(27))) * _MIX2
     return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True)
+def _draw(keys: np.ndarray, counters: np.ndarray, out: np.ndarray, normal: bool) -> None:
+    """Fill out (n, count): env i's values of call number counters[i] of its stream keys[i].
+
+    Each 64-bit hash of (key, counter, lane) gives two 26-bit uniforms, "high" and "low"; a row
+    holds the pairs' highs first, then their lows. For normals each pair goes through Box-Muller
+    (radius from the high, angle from the low): the cosines first, then the sines.
+    """
+    count = out.shape[1]
+    pairs = (count + 1) // 2
+    for i in range(len(keys)):
+        base = _splitmix(keys[i] ^ (counters[i] * _COUNTER_STRIDE))
+        for lane in range(pairs):
+            z = base + np.uint64(lane + 1) * _LANE_STRIDE
+            z = (z ^ (z >> np.uint64(32))) * _LANE_MIX
+            z ^= z >> np.uint64(29)
+            high = float(z >> np.uint64(64 - _BITS)) * _TO_UNIT
+            low = float((z >> np.uint64(6)) & _HALF_MASK) * _TO_UNIT
+            if normal:
+                radius = math.sqrt(-2.0 * math.log(high + 0.5 * _TO_UNIT))
+                angle = 2.0 * math.pi * low
+                first, second = radius * math.cos(angle), radius * math.sin(angle)
+            else:
+                first, second = high, low
+            out[i, lane] = first
+            if pairs + lane < count:
+                out[i, pairs + lane] = second
 
 
 def episode_key(seed: int, *stream: int) -> int:
@@ -65,34 +97,30 @@ class BatchRNG:
         self.keys[ids] = np.asarray(keys, dtype=np.uint64)
         self.counters[ids] = 0
 
-    def _uniform_pairs(self, pairs: int, ids: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """Two (n_envs, pairs) arrays of uniforms in [0, 1) from one call of the selected envs."""
-        sel = slice(None) if ids is None else ids
-        lanes = np.arange(1, pairs + 1, dtype=np.uint64)
-        with np.errstate(over="ignore"):
-            base = _splitmix(self.keys[sel] ^ (self.counters[sel] * _COUNTER_STRIDE))
-            z = base[:, None] + lanes * _LANE_STRIDE
-            z = (z ^ (z >> np.uint64(32))) * _LANE_MIX
-            z ^= z >> np.uint64(29)
-        self.counters[sel] += np.uint64(1)
-        high = (z >> np.uint64(64 - _BITS)).astype(np.float64) * _TO_UNIT
-        low = ((z >> np.uint64(6)) & _HALF_MASK).astype(np.float64) * _TO_UNIT
-        return high, low
+    def _draw(self, count: int, ids: np.ndarray | None, normal: bool) -> np.ndarray:
+        """(n_envs, count) uniforms or normals from one call of the selected envs."""
+        if ids is None:
+            keys, counters = self.keys, self.counters
+        else:
+            ids = np.asarray(ids, dtype=np.intp)
+            keys, counters = self.keys[ids], self.counters[ids]
+        out = np.empty((len(keys), count))
+        _draw(keys, counters, out, normal)
+        if ids is None:
+            self.counters += np.uint64(1)
+        else:
+            self.counters[ids] += np.uint64(1)
+        return out
 
     def uniform(self, shape: tuple[int, ...], ids: np.ndarray | None = None) -> np.ndarray:
         """Uniform floats in [0, 1) on a 2^-26 grid, shape (n_envs, *shape): one call per environment."""
-        count = int(np.prod(shape, dtype=np.int64))
-        high, low = self._uniform_pairs((count + 1) // 2, ids)
-        return np.concatenate([high, low], axis=1)[:, :count].reshape((high.shape[0], *shape))
+        out = self._draw(int(np.prod(shape, dtype=np.int64)), ids, normal=False)
+        return out.reshape((out.shape[0], *shape))
 
     def normal(self, shape: tuple[int, ...], ids: np.ndarray | None = None) -> np.ndarray:
         """Standard normal floats, shape (n_envs, *shape): Box-Muller, two normals per hash."""
-        count = int(np.prod(shape, dtype=np.int64))
-        high, low = self._uniform_pairs((count + 1) // 2, ids)
-        radius = np.sqrt(-2.0 * np.log(high + 0.5 * _TO_UNIT))
-        angle = 2.0 * np.pi * low
-        values = np.concatenate([radius * np.cos(angle), radius * np.sin(angle)], axis=1)
-        return values[:, :count].reshape((high.shape[0], *shape))
+        out = self._draw(int(np.prod(shape, dtype=np.int64)), ids, normal=True)
+        return out.reshape((out.shape[0], *shape))
 
     def window_offsets(self, width: int, ids: np.ndarray | None = None) -> np.ndarray:
         """(n_envs,) int64 starts of ``width``-value windows of the noise tables (see noise_tables).
