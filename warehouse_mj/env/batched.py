@@ -25,6 +25,7 @@ from mujoco import batch as mjbatch
 from warehouse_mj import assets
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.env.episodes import EpisodePlan, EpisodeSampler, episode_generators
+from warehouse_mj.env.poses import fill_moving_poses
 from warehouse_mj.env.rewards import RewardContext, compute_rewards
 from warehouse_mj.errors import UserError
 from warehouse_mj.layout import Layout, generate_layout, load_layout, preset
@@ -231,7 +232,6 @@ class _World:
         # people and AGVs are consecutive mocap bodies: one write moves them all
         self.moving_slice = self._contiguous(np.concatenate([idx.people_mocap, idx.agv_mocap]))
         self.fractions = np.arange(self.substeps) / self.substeps
-        self.quat_buffer = np.zeros((n, self.substeps, agvs, 4))
         # rollout controls: static debris slots keep whatever pose a reset wrote
         self.controls = _RolloutControls(n, self.substeps, self.model)
         self.record = {"sensordata": np.empty((n, self.substeps, self.model.nsensordata))}
@@ -267,17 +267,26 @@ class _World:
 
         The whole period is one ``Batch.rollout`` call, no Python between substeps: its controls
         carry the wheel commands and every mocap pose for each substep (the obstacles interpolated
-        in one vectorized pass), and the bumper is recorded after each substep. Sensors are
+        by ``env.poses.fill_moving_poses``), and the bumper is recorded after each substep. Sensors are
         computed at the start of each physics step, so what the control step reads was measured
         at the start of the period's last substep (see SENSOR_PIPELINE_STEPS).
         """
         self.people.step(self.people_rng)
         self.agvs.step(self.agv_rng)
-        xy, quat = self._moving_poses()
         controls = self.controls
         controls.buffer[:, :, self.index.wheel_actuators] = wheel_radps[:, None, :]
-        controls.pos[:, :, self.moving_slice, :2] = xy
-        controls.quat[:, :, self.agv_slice] = quat
+        if self.moving_slice.stop > self.moving_slice.start:
+            fill_moving_poses(
+                np.concatenate([self.people.previous_xy, self.agvs.previous_xy], axis=1),
+                np.concatenate([self.people.xy, self.agvs.xy], axis=1),
+                self.agvs.previous_yaw_rad,
+                self.agvs.yaw_rad,
+                self.fractions,
+                self.moving_slice.start,
+                self.agv_slice.start,
+                controls.pos,
+                controls.quat,
+            )
         faulted = np.zeros(self.n, dtype=bool)
         try:
             self.batch.rollout(
@@ -295,23 +304,6 @@ class _World:
         faulted |= ~np.all(np.isfinite(self.qpos), axis=1)
         self.warning_counts[:] = warnings
         return collided & ~faulted, faulted
-
-    def _moving_poses(self) -> tuple[np.ndarray, np.ndarray]:
-        """(n, substeps, people + agvs, 2) positions and (n, substeps, agvs, 4) AGV quaternions.
-
-        Substep k starts at t + k dt: the poses interpolate linearly from the obstacles' previous
-        control-step poses (k = 0) toward their current ones, which the next period's k = 0 uses.
-        """
-        fractions = self.fractions
-        prev = np.concatenate([self.people.previous_xy, self.agvs.previous_xy], axis=1)
-        step = np.concatenate([self.people.xy, self.agvs.xy], axis=1) - prev
-        xy = prev[:, None] + fractions[None, :, None, None] * step[:, None]
-        turn = wrap_angle(self.agvs.yaw_rad - self.agvs.previous_yaw_rad)
-        half_yaw = 0.5 * (self.agvs.previous_yaw_rad[:, None] + fractions[None, :, None] * turn[:, None])
-        quat = self.quat_buffer
-        np.cos(half_yaw, out=quat[..., 0])
-        np.sin(half_yaw, out=quat[..., 3])
-        return xy, quat
 
     # ----- reset -----------------------------------------------------------------------------
     def reset(
@@ -613,10 +605,10 @@ class WarehouseNavBatch(ActionSpace):
     # ----- step --------------------------------------------------------------------------------
     def step(self, actions: np.ndarray):
         """Advance every environment one control period; auto-reset those that finished."""
-        actions = np.asarray(actions, dtype=np.float64)
+        actions = np.array(actions, dtype=np.float64)  # a copy: NaN commands become 0 below
         if actions.shape != (self.num_envs, 2):
             raise UserError(f"actions must have shape ({self.num_envs}, 2), got {actions.shape}")
-        actions = np.nan_to_num(actions, nan=0.0)
+        np.copyto(actions, 0.0, where=np.isnan(actions))
         v_cmd = np.clip(actions[:, 0], 0.0, self.robot.max_linear_speed_mps)
         w_cmd = np.clip(actions[:, 1], -self.robot.max_angular_speed_radps, self.robot.max_angular_speed_radps)
         wheels = self.drive.wheel_speeds(v_cmd, w_cmd)
