@@ -10,9 +10,9 @@ Ours over the reference is the share of the machine the environment leaves to th
 By default one WarehouseNavBatch steps every environment, its physics on all cores. With
 ``processes`` > 1, batches of several environments run as ``ParallelNavBatch`` over that many
 worker processes (each a single-threaded WarehouseNavBatch), so that every core runs physics and
-Python; on a 2-core machine that measured slower (median ratio 0.665 over 7 runs against 0.693
-over 4 single-process runs): the per-step Python is a fixed cost per batch, about 3 ms whether
-the batch holds 32 or 64 environments, so each worker still pays all of it. The reference runs on a
+Python; on a 2-core machine that measured slower (ratio 0.752 against 0.774 for one process,
+2026-12-13): the per-step Python is a fixed cost per batch, about 2 ms whether the batch holds
+32 or 64 environments, so each worker still pays all of it. The reference runs on a
 single-process batch of the same configuration, stepped into a representative state, on all
 cores. The machines are shared and noisy, so environment and reference are timed in alternating
 rounds (the reference's state is restored after each); the ratio is the median over rounds of
