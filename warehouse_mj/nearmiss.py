@@ -31,7 +31,7 @@ import yaml
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.robot import RobotSpec
-from warehouse_mj.scan_tracking import FAR_M, track_nearest
+from warehouse_mj.scan_tracking import FAR_M, footprint_clearance, track_nearest
 
 PRESET_DIR = Path(__file__).parent / "presets" / "nearmiss"
 PRESET_NAMES: tuple[str, ...] = tuple(sorted(path.stem for path in PRESET_DIR.glob("*.yaml")))
@@ -263,15 +263,6 @@ def scan_points(
     return points, valid
 
 
-def _clearance_xy(x: FloatArray, y: FloatArray, half_x_m: float, half_y_m: float) -> FloatArray:
-    """Distance from the axis-aligned footprint rectangle to the points (x, y); 0 inside."""
-    dx = np.maximum(np.abs(x) - half_x_m, 0.0)
-    dy = np.maximum(np.abs(y) - half_y_m, 0.0)
-    # Not np.hypot: its overflow guard makes it many times slower, and squares of lidar-scale
-    # distances are nowhere near overflow.
-    return np.sqrt(dx * dx + dy * dy)
-
-
 def footprint_clearance_m(points_xy: npt.ArrayLike, half_extents_m: npt.ArrayLike) -> FloatArray:
     """Distance from the footprint rectangle (centred at the origin, robot axes) to (..., 2) points.
 
@@ -280,7 +271,7 @@ def footprint_clearance_m(points_xy: npt.ArrayLike, half_extents_m: npt.ArrayLik
     """
     points = np.asarray(points_xy, dtype=float)
     half = np.asarray(half_extents_m, dtype=float)
-    return _clearance_xy(points[..., 0], points[..., 1], float(half[0]), float(half[1]))
+    return footprint_clearance(points[..., 0], points[..., 1], float(half[0]), float(half[1]))
 
 
 # ----- lidar-side monitor -----------------------------------------------------------------------

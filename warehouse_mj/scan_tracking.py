@@ -15,19 +15,26 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, vectorize
 
 # Stand-in range for invalid beams: far beyond any gate or clearance of interest, and finite, so
 # that arithmetic on it stays free of NaN.
 FAR_M = 1.0e9
 
 
-@njit(cache=True, inline="always")
-def _clearance(x: float, y: float, half_x_m: float, half_y_m: float) -> float:
-    """Distance from the footprint rectangle (robot frame, centred) to the point (x, y); 0 inside."""
+def _clearance_py(x: float, y: float, half_x_m: float, half_y_m: float) -> float:
+    """Distance from the footprint rectangle (robot frame, centred) to the point (x, y); 0 inside.
+
+    Surface to surface, as CrowdNav measures it: the clearance a safety engineer means by distance.
+    """
     dx = max(abs(x) - half_x_m, 0.0)
     dy = max(abs(y) - half_y_m, 0.0)
     return math.sqrt(dx * dx + dy * dy)
+
+
+_clearance = njit(cache=True, inline="always")(_clearance_py)
+# the same function as a numpy ufunc, for nearmiss.footprint_clearance_m
+footprint_clearance = vectorize(["float64(float64, float64, float64, float64)"], cache=True)(_clearance_py)
 
 
 @njit(cache=True, inline="always")

@@ -22,6 +22,14 @@ def _wrap(angle_rad: float) -> float:
 
 
 @njit(cache=True, inline="always")
+def _dist2(ax: float, ay: float, bx: float, by: float) -> float:
+    """Squared distance between two points (m^2)."""
+    dx = ax - bx
+    dy = ay - by
+    return dx * dx + dy * dy
+
+
+@njit(cache=True, inline="always")
 def _cell(x: float, y: float, origin: np.ndarray, inv_res: float, rows: int, cols: int) -> int:
     """Flat index of the grid cell holding the world point (x, y), clipped to the grid."""
     col = min(max(math.floor((x - origin[0]) * inv_res), 0), cols - 1)
@@ -124,9 +132,7 @@ def walk_step(
             away = away_rad[cell]
             near_debris[p] = False
             for d in range(num_debris):
-                ddx = x - debris_xy[e, d, 0]
-                ddy = y - debris_xy[e, d, 1]
-                if ddx * ddx + ddy * ddy < debris_reach2[e, d]:
+                if _dist2(x, y, debris_xy[e, d, 0], debris_xy[e, d, 1]) < debris_reach2[e, d]:
                     near_debris[p] = True
             if near_debris[p]:
                 # Debris ahead: turn away from the nearest piece's centre, where it is nearer than the racks.
@@ -160,14 +166,10 @@ def walk_step(
             for j in range(num_people):
                 if j == i:
                     continue
-                dx = xy[e, i, 0] - xy[e, j, 0]
-                dy = xy[e, i, 1] - xy[e, j, 1]
-                now2 = dx * dx + dy * dy
+                now2 = _dist2(xy[e, i, 0], xy[e, i, 1], xy[e, j, 0], xy[e, j, 1])
                 if now2 >= reach2:
                     continue
-                mx = proposal[i, 0] - xy[e, j, 0]
-                my = proposal[i, 1] - xy[e, j, 1]
-                moved2 = mx * mx + my * my
+                moved2 = _dist2(proposal[i, 0], proposal[i, 1], xy[e, j, 0], xy[e, j, 1])
                 if moved2 < min_sep2 and moved2 < now2:
                     moved_ok[i] = False
                     break
@@ -178,14 +180,10 @@ def walk_step(
             for j in range(i):
                 if not moved_ok[j]:
                     continue
-                dx = xy[e, i, 0] - xy[e, j, 0]
-                dy = xy[e, i, 1] - xy[e, j, 1]
-                now2 = dx * dx + dy * dy
+                now2 = _dist2(xy[e, i, 0], xy[e, i, 1], xy[e, j, 0], xy[e, j, 1])
                 if now2 >= reach2:
                     continue
-                bx = proposal[i, 0] - proposal[j, 0]
-                by = proposal[i, 1] - proposal[j, 1]
-                both2 = bx * bx + by * by
+                both2 = _dist2(proposal[i, 0], proposal[i, 1], proposal[j, 0], proposal[j, 1])
                 if both2 < min_sep2 and both2 < now2:
                     ok[i] = False
                     break
