@@ -543,3 +543,31 @@ def test_analyze_log_refuses_mismatched_arrays(robot: RobotSpec, cfg: NearMissCo
         analyze_log(ranges, np.zeros(5), np.full(5, np.nan), dt_s, robot, cfg)
     with pytest.raises(UserError, match="dt_s"):
         analyze_log(ranges, np.zeros(5), np.zeros(5), -0.1, robot, cfg)
+
+
+def test_partial_field_of_view_scanner(robot: RobotSpec, cfg: NearMissConfig, dt_s: float) -> None:
+    """A 270-degree scanner (windows clamped at the scan's edges, not wrapped): tracking works at an edge."""
+    import dataclasses
+
+    fov = dataclasses.replace(
+        robot, lidar_beams=271, lidar_angle_min_rad=math.radians(-135.0), lidar_angle_increment_rad=math.radians(1.0)
+    )
+    # A person walking at the robot from 130 degrees, 5 beams from the scan's last, whose
+    # matching windows run past the edge; a rack far away across the first beams.
+    direction = np.array([math.cos(math.radians(130.0)), math.sin(math.radians(130.0))])
+    start, speed_mps = 1.5 * direction, 1.0
+    end = start - speed_mps * dt_s * direction
+    rack = long_wall(-2.0, -3.0, 2.0, -3.0)
+    first = cast(fov, circles=((tuple(start), 0.25),), walls=(rack,))
+    second = cast(fov, circles=((tuple(end), 0.25),), walls=(rack,))
+    state = run_two_scans(fov, cfg, dt_s, first, second)
+    half = fov.footprint_half_extents_m
+    clearance_end = float(footprint_clearance_m(end, half)) - 0.25
+    truth_mps = (float(footprint_clearance_m(start, half)) - 0.25 - clearance_end) / dt_s
+    assert state.nearest_beam[0] > 240  # the person, near the last beam
+    assert state.clearance_m[0] == pytest.approx(clearance_end, abs=0.01)
+    assert state.obstacle_closing_speed_mps[0] == pytest.approx(truth_mps, rel=0.15)
+    # Nothing in view but beyond the scan's edges: no obstacle.
+    behind = cast(fov, circles=(((-1.0, 0.0), 0.25),))
+    assert np.all(behind < 0)
+    assert run_two_scans(fov, cfg, dt_s, behind, behind).penalty[0] == 0.0
