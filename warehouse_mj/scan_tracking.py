@@ -2,9 +2,10 @@
 
 ``NearMissMonitor.update`` (warehouse_mj/nearmiss.py, which documents the method step by step)
 runs every control step for every robot. Written as numpy over (robots, beams) arrays it took
-about 150 array operations per step, 0.75 ms for 64 robots on one core, nearly all of it per-call
-overhead on small arrays: a sixth of the whole per-step Python. Here it is one loop per robot
-compiled by numba (about 0.03 ms for 64 robots), with the same steps in the same order.
+about 150 array operations per step, 0.76 ms for 64 robots on one core, most of it per-call
+overhead on small arrays: a quarter of the whole per-step Python. Here it is one loop per robot
+compiled by numba, with the same steps in the same order: 0.21 ms for 64 robots (0.25 ms for the
+whole ``update``), most of it the (1) pass over all 360 beams and the two matching passes.
 
 Only the scan geometry lives here. The formulas applied to its results (MSD, TTC, the penalty)
 stay numpy functions in nearmiss.py, where users and tests call them directly.
