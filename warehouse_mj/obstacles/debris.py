@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -115,9 +116,15 @@ def _aisle_frame(aisle: Aisle) -> tuple[np.ndarray, np.ndarray, np.ndarray, floa
 
 def aisle_segments(layout: Layout, aisle: Aisle) -> list[tuple[float, float]]:
     """Stretches [t0, t1] (m along the centreline) of an aisle between the cross-aisles over it."""
+    return list(_segments(layout.aisles, aisle))
+
+
+@lru_cache(maxsize=1024)
+def _segments(aisles: tuple[Aisle, ...], aisle: Aisle) -> tuple[tuple[float, float], ...]:
+    """aisle_segments, cached: a layout's aisles never change, and every episode reset asks again."""
     start, direction, _, length = _aisle_frame(aisle)
     crossed = []  # intervals of the centreline inside a cross-aisle
-    for other in layout.aisles:
+    for other in aisles:
         if other.kind != "cross_aisle":
             continue
         o_start, o_dir, _, o_len = _aisle_frame(other)
@@ -136,7 +143,7 @@ def aisle_segments(layout: Layout, aisle: Aisle) -> list[tuple[float, float]]:
         cursor = max(cursor, b)
     if length > cursor + 1e-6:
         segments.append((cursor, length))
-    return segments
+    return tuple(segments)
 
 
 def _connected(grid: OccupancyGrid, candidates_xy: np.ndarray, radius_m: float) -> bool:
@@ -176,7 +183,7 @@ def place_debris(
 
     # Every (aisle, segment) slot, visited round-robin over the aisles in a random order.
     aisles = [a for a in layout.aisles if a.kind == "aisle"]
-    slots = [(a, seg) for a in aisles for seg in aisle_segments(layout, a)]
+    slots = [(a, seg) for a in aisles for seg in _segments(layout.aisles, a)]
     order = rng.permutation(len(slots))
     seen: dict[str, int] = {}
     rank = []
