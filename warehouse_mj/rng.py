@@ -43,7 +43,7 @@ def noise_tables(max_width: int = 4096) -> tuple[np.ndarray, np.ndarray]:
 
 @njit(cache=True)
 def _splitmix(x: np.ndarray) -> np.ndarray:
-    """SplitMix64 finaliser on uint64 arrays (wrapping arithmetic)."""
+    """SplitMix64 finaliser on a uint64 (wrapping arithmetic), compiled for _draw."""
     z = x + _GOLDEN
     z = (z ^ (z >> np.uint64(30))) * _MIX1
     z = (z ^ (z >> np.uint64(27))) * _MIX2
