@@ -42,7 +42,7 @@ def noise_tables(max_width: int = 4096) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def _splitmix(x: np.ndarray) -> np.ndarray:
+def _splitmix(x: np.uint64) -> np.uint64:
     """SplitMix64 finaliser on a uint64 (wrapping arithmetic), compiled for _draw."""
     z = x + _GOLDEN
     z = (z ^ (z >> np.uint64(30))) * _MIX1
