@@ -1,8 +1,21 @@
-"""Small planar geometry shared by the obstacle models (AGV track crossings, debris placement)."""
+"""Small planar geometry shared across the package: angle wrapping, line crossings."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit, vectorize
+
+
+def _wrap_angle_py(angle_rad: float) -> float:
+    """Angle wrapped to (-pi, pi], the short way round."""
+    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
+
+
+# for compiled loops (inlined) and, as a numpy ufunc, for arrays
+wrap_angle_scalar = njit(cache=True, inline="always")(_wrap_angle_py)
+wrap_angle = vectorize(["float64(float64)"], cache=True)(_wrap_angle_py)
 
 
 def line_parameters(

@@ -31,7 +31,7 @@ import yaml
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.robot import RobotSpec
-from warehouse_mj.scan_tracking import FAR_M, footprint_clearance, track_nearest
+from warehouse_mj.scan_tracking import FAR_M, footprint_clearance, track_nearest, valid_ranges
 
 PRESET_DIR = Path(__file__).parent / "presets" / "nearmiss"
 PRESET_NAMES: tuple[str, ...] = tuple(sorted(path.stem for path in PRESET_DIR.glob("*.yaml")))
@@ -236,12 +236,6 @@ def near_miss_penalty(
 # ----- geometry ---------------------------------------------------------------------------------
 
 
-def _valid_ranges(ranges_m: FloatArray, range_min_m: float, range_max_m: float) -> BoolArray:
-    """Beams that saw something: finite, > 0 (MuJoCo's -1 is no return), within the lidar's range."""
-    # NaN fails every comparison and +inf fails the upper bound, so no isfinite pass is needed.
-    return (ranges_m > 0.0) & (ranges_m >= range_min_m) & (ranges_m <= range_max_m)
-
-
 def scan_points(
     ranges_m: npt.ArrayLike,
     beam_angles_rad: npt.ArrayLike,
@@ -257,7 +251,7 @@ def scan_points(
     ranges = np.asarray(ranges_m, dtype=float)
     angles = np.asarray(beam_angles_rad, dtype=float)
     lidar_xy = np.asarray(lidar_xy_m, dtype=float)
-    valid = _valid_ranges(ranges, range_min_m, range_max_m)
+    valid = valid_ranges(ranges, range_min_m, range_max_m)
     r = np.where(valid, ranges, np.nan)
     points = np.stack([lidar_xy[0] + r * np.cos(angles), lidar_xy[1] + r * np.sin(angles)], axis=-1)
     return points, valid

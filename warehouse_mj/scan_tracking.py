@@ -23,25 +23,48 @@ from numba import njit, vectorize
 FAR_M = 1.0e9
 
 
+@njit(cache=True, inline="always")
+def _clearance_sq(x: float, y: float, half_x_m: float, half_y_m: float) -> float:
+    """Squared footprint clearance of (x, y) (m^2): the nearest-beam search needs no square root."""
+    dx = max(abs(x) - half_x_m, 0.0)
+    dy = max(abs(y) - half_y_m, 0.0)
+    return dx * dx + dy * dy
+
+
 def _clearance_py(x: float, y: float, half_x_m: float, half_y_m: float) -> float:
     """Distance from the footprint rectangle (robot frame, centred) to the point (x, y); 0 inside.
 
     Surface to surface, as CrowdNav measures it: the clearance a safety engineer means by distance.
     """
-    dx = max(abs(x) - half_x_m, 0.0)
-    dy = max(abs(y) - half_y_m, 0.0)
-    return math.sqrt(dx * dx + dy * dy)
+    return math.sqrt(_clearance_sq(x, y, half_x_m, half_y_m))
 
 
+def _valid_range_py(range_m: float, range_min_m: float, range_max_m: float) -> bool:
+    """Whether a beam saw something: > 0 (MuJoCo's -1 is no return) and within the lidar's range.
+
+    NaN fails every comparison and +inf the upper bound, so no finiteness test is needed; written
+    with & so that the nearest-beam loop stays branch-free.
+    """
+    return (range_m > 0.0) & (range_m >= range_min_m) & (range_m <= range_max_m)
+
+
+# each for compiled loops (inlined) and, as numpy ufuncs, for nearmiss's array functions
 _clearance = njit(cache=True, inline="always")(_clearance_py)
-# the same function as a numpy ufunc, for nearmiss.footprint_clearance_m
+_valid_range = njit(cache=True, inline="always")(_valid_range_py)
 footprint_clearance = vectorize(["float64(float64, float64, float64, float64)"], cache=True)(_clearance_py)
+valid_ranges = vectorize(["boolean(float64, float64, float64)"], cache=True)(_valid_range_py)
 
 
 @njit(cache=True, inline="always")
 def _norm(x: float, y: float) -> float:
     """Length of (x, y). Not math.hypot: its overflow guard costs more than the rest of a loop body."""
     return math.sqrt(x * x + y * y)
+
+
+@njit(cache=True, inline="always")
+def _outside(position: int, num_beams: int, wraps: bool) -> bool:
+    """Whether a window position lies beyond the edges of a scan that does not close the circle."""
+    return not wraps and (position < 0 or position >= num_beams)
 
 
 @njit(cache=True, inline="always")
@@ -170,23 +193,20 @@ def track_nearest(
         # (branch-free so that the compiler vectorizes it: this loop is most of the work)
         for b in range(num_beams):
             r = float(ranges_m[i, b])
-            r = r if (r > 0.0) & (r >= range_min) & (r <= range_max) else FAR_M
+            r = r if _valid_range(r, range_min, range_max) else FAR_M
             scan_r[b] = r
             x = r * beam_cos[b] + lidar_x
             y = r * beam_sin[b]
             cur_x[i, b] = x
             cur_y[i, b] = y
-            dx = max(abs(x) - half_x, 0.0)
-            dy = max(abs(y) - half_y, 0.0)
-            clearance_sq[b] = dx * dx + dy * dy
+            clearance_sq[b] = _clearance_sq(x, y, half_x, half_y)
         nearest = int(np.argmin(clearance_sq))
 
         # (2) the cluster around the nearest beam, within the gate, and its closest patch.
         for k in range(width):
             position = nearest + k - half_width
             b = _beam(position, num_beams, wraps)
-            outside = not wraps and (position < 0 or position >= num_beams)
-            win_r[k] = FAR_M if outside else scan_r[b]
+            win_r[k] = FAR_M if _outside(position, num_beams, wraps) else scan_r[b]
             win_x[k] = cur_x[i, b]
             win_y[k] = cur_y[i, b]
         star_x = win_x[half_width]
@@ -238,10 +258,7 @@ def track_nearest(
         for k in range(prev_width):
             position = nearest + shift + k - prev_half_width
             b = _beam(position, num_beams, wraps)
-            px = prev_x[i, b]
-            if not wraps and (position < 0 or position >= num_beams):
-                px = FAR_M
-            px -= step_x
+            px = (FAR_M if _outside(position, num_beams, wraps) else prev_x[i, b]) - step_x
             py = prev_y[i, b] - step_y
             x = cos_d * px + sin_d * py
             y = cos_d * py - sin_d * px

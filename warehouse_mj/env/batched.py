@@ -28,6 +28,7 @@ from warehouse_mj.env.episodes import EpisodePlan, EpisodeSampler, episode_gener
 from warehouse_mj.env.poses import fill_moving_poses
 from warehouse_mj.env.rewards import RewardContext, compute_rewards
 from warehouse_mj.errors import UserError
+from warehouse_mj.geometry import wrap_angle
 from warehouse_mj.layout import Layout, generate_layout, load_layout, preset
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonitor
 from warehouse_mj.obstacles import (
@@ -84,11 +85,6 @@ def _route_mujoco_warnings() -> None:
     would also write MUJOCO_LOG.TXT into the user's working folder.
     """
     mujoco.set_mju_user_warning(lambda message: None)
-
-
-def wrap_angle(angle: np.ndarray) -> np.ndarray:
-    """Angles to (-pi, pi]."""
-    return np.arctan2(np.sin(angle), np.cos(angle))
 
 
 def yaw_of(quat_wxyz: np.ndarray) -> np.ndarray:
@@ -229,8 +225,6 @@ class _World:
         self.wheel_vel = self._contiguous(idx.wheel_vel_adr)
         self.people_slice = self._contiguous(idx.people_mocap)
         self.agv_slice = self._contiguous(idx.agv_mocap)
-        # people and AGVs are consecutive mocap bodies: one write moves them all
-        self.moving_slice = self._contiguous(np.concatenate([idx.people_mocap, idx.agv_mocap]))
         self.fractions = np.arange(self.substeps) / self.substeps
         # rollout controls: static debris slots keep whatever pose a reset wrote
         self.controls = _RolloutControls(n, self.substeps, self.model)
@@ -275,14 +269,16 @@ class _World:
         self.agvs.step(self.agv_rng)
         controls = self.controls
         controls.buffer[:, :, self.index.wheel_actuators] = wheel_radps[:, None, :]
-        if self.moving_slice.stop > self.moving_slice.start:
+        if self.people.num_people or self.agvs.num_agvs:
             fill_moving_poses(
-                np.concatenate([self.people.previous_xy, self.agvs.previous_xy], axis=1),
-                np.concatenate([self.people.xy, self.agvs.xy], axis=1),
+                self.people.previous_xy,
+                self.people.xy,
+                self.agvs.previous_xy,
+                self.agvs.xy,
                 self.agvs.previous_yaw_rad,
                 self.agvs.yaw_rad,
                 self.fractions,
-                self.moving_slice.start,
+                self.people_slice.start,
                 self.agv_slice.start,
                 controls.pos,
                 controls.quat,

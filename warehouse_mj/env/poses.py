@@ -14,41 +14,50 @@ import math
 import numpy as np
 from numba import njit
 
+from warehouse_mj.geometry import wrap_angle_scalar
+
+
+@njit(cache=True, inline="always")
+def _fill_positions(
+    previous_xy: np.ndarray, xy: np.ndarray, e: int, k: int, f: float, first_mocap: int, pos: np.ndarray
+) -> None:
+    """Environment e, substep k at fraction f of the period: positions of one group of obstacles."""
+    for m in range(xy.shape[1]):
+        for c in range(2):
+            start = previous_xy[e, m, c]
+            pos[e, k, first_mocap + m, c] = start + f * (xy[e, m, c] - start)
+
 
 @njit(cache=True)
 def fill_moving_poses(
-    previous_xy: np.ndarray,
-    xy: np.ndarray,
-    previous_yaw_rad: np.ndarray,
-    yaw_rad: np.ndarray,
+    people_previous_xy: np.ndarray,
+    people_xy: np.ndarray,
+    agv_previous_xy: np.ndarray,
+    agv_xy: np.ndarray,
+    agv_previous_yaw_rad: np.ndarray,
+    agv_yaw_rad: np.ndarray,
     fractions: np.ndarray,
-    first_mocap: int,
-    first_turning: int,
+    first_person: int,
+    first_agv: int,
     pos: np.ndarray,
     quat: np.ndarray,
 ) -> None:
-    """Write (N, S, M) interpolated positions and (N, S, T) yaw quaternions into the controls.
+    """Write (N, S, ...) interpolated obstacle poses into the rollout controls.
 
-    ``previous_xy`` / ``xy``: (N, M, 2) the M moving obstacles' poses (people then AGVs), written to
-    mocap bodies first_mocap ... first_mocap + M - 1 of ``pos`` (N, S, nmocap, 3), x and y only.
-    ``previous_yaw_rad`` / ``yaw_rad``: (N, T) the turning ones' (the AGVs'), the last T of the M;
-    their quaternions go to mocap bodies from first_turning in ``quat`` (N, S, nmocap, 4). The yaw
-    turns the short way round.
+    People (N, P, 2) go to mocap bodies first_person ..., AGVs (N, A, 2) and their yaws (N, A) to
+    first_agv ...; ``pos`` is (N, S, nmocap, 3) (x and y written), ``quat`` (N, S, nmocap, 4). An
+    AGV's yaw turns the short way round.
     """
-    num_envs, num_moving = xy.shape[0], xy.shape[1]
-    num_turning = yaw_rad.shape[1]
+    num_envs, num_agvs = agv_yaw_rad.shape
     for e in range(num_envs):
         for k in range(len(fractions)):
             f = fractions[k]
-            for m in range(num_moving):
-                for c in range(2):
-                    start = previous_xy[e, m, c]
-                    pos[e, k, first_mocap + m, c] = start + f * (xy[e, m, c] - start)
-            for m in range(num_turning):
-                delta = yaw_rad[e, m] - previous_yaw_rad[e, m]
-                turn = math.atan2(math.sin(delta), math.cos(delta))
-                half = 0.5 * (previous_yaw_rad[e, m] + f * turn)
-                quat[e, k, first_turning + m, 0] = math.cos(half)
-                quat[e, k, first_turning + m, 1] = 0.0
-                quat[e, k, first_turning + m, 2] = 0.0
-                quat[e, k, first_turning + m, 3] = math.sin(half)
+            _fill_positions(people_previous_xy, people_xy, e, k, f, first_person, pos)
+            _fill_positions(agv_previous_xy, agv_xy, e, k, f, first_agv, pos)
+            for m in range(num_agvs):
+                turn = wrap_angle_scalar(agv_yaw_rad[e, m] - agv_previous_yaw_rad[e, m])
+                half = 0.5 * (agv_previous_yaw_rad[e, m] + f * turn)
+                quat[e, k, first_agv + m, 0] = math.cos(half)
+                quat[e, k, first_agv + m, 1] = 0.0
+                quat[e, k, first_agv + m, 2] = 0.0
+                quat[e, k, first_agv + m, 3] = math.sin(half)
