@@ -251,7 +251,8 @@ def scan_points(
     ranges = np.asarray(ranges_m, dtype=float)
     angles = np.asarray(beam_angles_rad, dtype=float)
     lidar_xy = np.asarray(lidar_xy_m, dtype=float)
-    valid = valid_ranges(ranges, range_min_m, range_max_m)
+    with np.errstate(invalid="ignore"):  # NaN ranges are invalid beams, not a numerical fault
+        valid = valid_ranges(ranges, range_min_m, range_max_m)
     r = np.where(valid, ranges, np.nan)
     points = np.stack([lidar_xy[0] + r * np.cos(angles), lidar_xy[1] + r * np.sin(angles)], axis=-1)
     return points, valid
