@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
-from warehouse_mj.errors import UserError
+from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.robot import RobotSpec
 from warehouse_mj.scan_tracking import FAR_M, footprint_clearance, track_nearest, valid_ranges
 
@@ -70,19 +70,13 @@ def _setting(help_text: str, *, positive: bool = False, default: float | None = 
 def _checked_value(name: str, value: object, positive: bool, source: str) -> float:
     """Return ``value`` as a float, or raise a one-line UserError naming the key and the source."""
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise UserError(f"{source}: {name} must be a number, got {_one_line(repr(value))}")
+        raise UserError(f"{source}: {name} must be a number, got {one_line(repr(value), 80)}")
     number = float(value)
     if not math.isfinite(number):
         raise UserError(f"{source}: {name} must be finite, got {value!r}")
     if number < 0.0 or (positive and number == 0.0):
         raise UserError(f"{source}: {name} must be {'positive' if positive else '>= 0'}, got {value!r}")
     return number
-
-
-def _one_line(text: str, limit: int = 80) -> str:
-    """Collapse whitespace and shorten, so that a user's odd value cannot break the one-line rule."""
-    text = " ".join(text.split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 @dataclass(frozen=True)
@@ -123,7 +117,7 @@ class NearMissConfig:
         unknown = sorted(str(key) for key in values if key not in fields_by_name)
         if unknown:
             raise UserError(
-                f"{source}: unknown key {_one_line(unknown[0])!r} (known keys: {', '.join(fields_by_name)})"
+                f"{source}: unknown key {one_line(unknown[0], 80)!r} (known keys: {', '.join(fields_by_name)})"
             )
         missing = [
             name for name, f in fields_by_name.items() if f.default is dataclasses.MISSING and name not in values
@@ -151,7 +145,7 @@ class NearMissConfig:
             looks_like_path = path.suffix in (".yaml", ".yml") or "/" in text or "\\" in text or path.exists()
             if not looks_like_path:
                 raise UserError(
-                    f"unknown near-miss preset {_one_line(text)!r}; "
+                    f"unknown near-miss preset {one_line(text, 80)!r}; "
                     f"choose one of {', '.join(PRESET_NAMES)} or give a path to a YAML file"
                 )
         try:
@@ -166,7 +160,7 @@ class NearMissConfig:
             mark = getattr(exc, "problem_mark", None)
             problem = getattr(exc, "problem", None) or type(exc).__name__
             where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-            raise UserError(f"near-miss config {path} is not valid YAML: {_one_line(str(problem))}{where}") from None
+            raise UserError(f"near-miss config {path} is not valid YAML: {one_line(problem, 80)}{where}") from None
         if data is None:
             raise UserError(f"near-miss config {path} is empty")
         return cls.from_dict(data, source=str(path))

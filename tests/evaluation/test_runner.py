@@ -13,7 +13,7 @@ import pytest
 from warehouse_mj.bench import pursuit_actions
 from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation import runner
-from warehouse_mj.evaluation.episodes import EVAL_LAYOUT_SEED_BASE, episode_set
+from warehouse_mj.evaluation.episode_set import EVAL_LAYOUT_SEED_BASE, episode_set
 from warehouse_mj.evaluation.report import write_report
 from warehouse_mj.evaluation.runner import EvalSpec, read_episodes, run_evaluation
 

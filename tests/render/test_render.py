@@ -16,8 +16,8 @@ import pytest
 from warehouse_mj.bench import pursuit_actions
 from warehouse_mj.env import EnvConfig
 from warehouse_mj.env.batched import WarehouseNavBatch
-from warehouse_mj.evaluation.episodes import episode_set
-from warehouse_mj.render.episode import (
+from warehouse_mj.evaluation.episode_set import episode_set
+from warehouse_mj.render.recorder import (
     EpisodeRecorder,
     eval_episode_env,
     frames_for_seconds,

@@ -1,7 +1,7 @@
 """``warehouse-mj render``: an H.264 MP4 of one evaluation episode, with near-miss overlays.
 
 The episode is the one ``warehouse-mj eval`` runs for the same --seed, --density and --episode
-(see warehouse_mj/render/episode.py). --seed is required, as for ``layout``: a video is only
+(see warehouse_mj/render/recorder.py). --seed is required, as for ``layout``: a video is only
 worth sharing if it can be reproduced, and the seed is what names the episode. Rendering is
 offscreen (MUJOCO_GL=osmesa by default, EGL where an NVIDIA GPU is present; set MUJOCO_GL to
 override). Every argument is checked before anything is rendered: a bad one gives one line on
@@ -106,7 +106,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _check_out(out: Path) -> None:
     """One-line UserError unless ``out`` and its contact sheet can be created; writes nothing."""
     from warehouse_mj.errors import UserError
-    from warehouse_mj.render.episode import sheet_path_for
+    from warehouse_mj.render.recorder import sheet_path_for
 
     for target in (out, sheet_path_for(out)):
         if target.is_dir():
@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.errors import UserError
     from warehouse_mj.policies import load_policy
-    from warehouse_mj.render.episode import (
+    from warehouse_mj.render.recorder import (
         EpisodeRecorder,
         eval_episode,
         eval_episode_env,

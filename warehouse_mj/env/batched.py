@@ -24,7 +24,7 @@ from mujoco import batch as mjbatch
 
 from warehouse_mj import assets
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.env.episodes import EpisodePlan, EpisodeSampler, episode_generators
+from warehouse_mj.env.plans import EpisodePlan, EpisodeSampler, episode_generators
 from warehouse_mj.env.poses import fill_moving_poses
 from warehouse_mj.env.rewards import RewardContext, compute_rewards
 from warehouse_mj.errors import UserError

@@ -25,7 +25,7 @@ from warehouse_mj import assets
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
-from warehouse_mj.evaluation.episodes import EvalEpisode, episode_config, episode_set
+from warehouse_mj.evaluation.episode_set import EvalEpisode, episode_config, episode_set
 from warehouse_mj.evaluation.metrics import heading_oscillations
 
 EPISODES_FILE = "episodes.jsonl"

@@ -12,5 +12,5 @@ imports nothing. The pieces, each importable on its own:
 - ``hud``: time, speed, clearance, MSD, near-miss count and outcome drawn on the frame.
 - ``video``: an atomic H.264 (libx264, yuv420p) MP4 writer over imageio-ffmpeg.
 - ``sheet``: the contact sheet, a grid of frames spread over the episode, kept in bounded memory.
-- ``episode``: the evaluation's episode in an environment, and ``record_episode`` that renders it.
+- ``recorder``: the evaluation's episode in an environment, and ``record_episode`` that renders it.
 """

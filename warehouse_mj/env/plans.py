@@ -1,4 +1,4 @@
-"""Episodes: which start and goal, which route, how long they may take, and their seeds.
+"""Episode plans: which start and goal, which route, how long they may take, and their seeds.
 
 An episode is identified by (config seed, episode index) and its layout: every random choice in
 it comes from child streams of ``SeedSequence([seed, episode_index])``, one per purpose, so that
