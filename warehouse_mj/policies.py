@@ -1,32 +1,76 @@
-"""Policies as the evaluation, rendering and benchmark commands see them: observations in, actions out.
+"""Policies as the evaluation, rendering and benchmark commands see them: sensor readings in, actions out.
 
-A policy acts for N environments at once from their observations only (what the robot senses:
-lidar scans, odometry and the route's subgoal), never from ground truth. ``load_policy`` turns a
-command-line POLICY into one: ``dwa`` (the classical baseline), a training checkpoint (``.pt``)
-or an exported ONNX policy (``.onnx``). Torch and onnxruntime are imported only for those.
+``load_policy`` turns a command-line POLICY into one: ``dwa`` (the classical baseline), an
+exported ONNX policy (``.onnx``, run by ``warehouse_mj.deploy`` as on the robot) or a training
+checkpoint (``.pt``). This package never imports the training code: a ``.pt`` file is opened by
+whatever loader an installed package registers under the entry-point group
+``warehouse_mj.policy_loaders`` with the name ``pt`` (``warehouse_mj_train`` registers its
+``TorchPolicy``). A loader is called as ``loader(path: Path, num_envs: int)`` and returns a
+``Policy``. Torch and onnxruntime are imported only for those files.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from warehouse_mj.errors import UserError
+from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.robot import RobotSpec
+
+if TYPE_CHECKING:
+    from warehouse_mj.env.interface import NavState
+
+LOADER_GROUP = "warehouse_mj.policy_loaders"  # entry points: name = file suffix without the dot
 
 
 class Policy(Protocol):
-    """What every policy provides."""
+    """What every policy provides.
+
+    A policy acts for N environments at once from what the robot senses: the lidar ranges
+    (``state.ranges_m``, or the observation's scan stack), wheel odometry (``state.speed_mps``,
+    ``state.yaw_rate_radps``, or proprio[:, 0:2]) and the route's subgoal (distance and heading in
+    the robot frame, ``obs["proprio"][:, 2:4]``). It must never read ground truth from the state
+    (``clearance_m``, poses, the goal or route, near-miss events): a robot has none of it.
+    """
 
     name: str
 
     def reset(self, done: np.ndarray) -> None:
         """Forget the state of environments whose mask in ``done`` (N,) is true: they start anew."""
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], state: NavState) -> np.ndarray:
         """(N, 2) commands [v (m/s), w (rad/s)] for observations {"scan": (N, 3, B), "proprio": (N, 4)}."""
+
+
+PolicyLoader = Callable[[Path, int], Policy]
+
+
+def find_policy_loader(kind: str, candidates: Iterable[EntryPoint] | None = None) -> PolicyLoader:
+    """The loader registered for ``.kind`` policy files; one-line UserError if none can be loaded.
+
+    ``candidates`` defaults to the installed entry points of ``LOADER_GROUP``.
+    """
+    found = {ep.value: ep for ep in (entry_points(group=LOADER_GROUP) if candidates is None else candidates)}
+    found = {value: ep for value, ep in found.items() if ep.name == kind}
+    if not found:
+        raise UserError(
+            f"no loader for .{kind} policies is installed: install warehouse-mj with its training side "
+            f"(torch, warehouse_mj_train: `pip install -e .` in the project), or export the checkpoint to .onnx"
+        )
+    if len(found) > 1:
+        raise UserError(f"several loaders are registered for .{kind} policies: {', '.join(sorted(found))}")
+    (entry,) = found.values()
+    try:
+        return entry.load()
+    except ImportError as exc:
+        raise UserError(
+            f".{kind} policies load through {entry.value}, which cannot be imported here ({one_line(exc, 100)}): "
+            "install torch and the training side, or export the checkpoint to .onnx"
+        ) from None
 
 
 def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: float) -> Policy:
@@ -41,9 +85,7 @@ def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: fl
     if not path.is_file():
         raise UserError(f"no policy file at {path}")
     if path.suffix == ".onnx":
-        from training.export import OnnxPolicy
+        from warehouse_mj.deploy import OnnxPolicy
 
         return OnnxPolicy(path, num_envs)
-    from training.checkpoint import TorchPolicy
-
-    return TorchPolicy(path, num_envs)
+    return find_policy_loader("pt")(path, num_envs)

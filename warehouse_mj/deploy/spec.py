@@ -1,0 +1,168 @@
+"""What a runner must know to rebuild a policy's observation, recorded in the exported file.
+
+An ONNX export carries, beside its graph, the robot parameters its observation was built from
+(``DeploySpec``): the lidar's beam layout and range limits, the scan stack depth, the speed
+limits that scale the proprioception and the action box. The export takes them from the robot's
+MJCF (``RobotSpec``) when it is written, so a robot computer needs neither MuJoCo nor the MJCF to
+run the file, and a file keeps describing the robot it was trained for if the MJCF changes later.
+
+Plain data and numpy only: nothing here imports MuJoCo or torch.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.observation import PROPRIO_FIELDS, SCAN_STACK
+
+if TYPE_CHECKING:
+    from warehouse_mj.robot import RobotSpec
+
+DEPLOY_KEY = "deploy"  # the block's key inside the export's warehouse_mj metadata
+
+
+@dataclass(frozen=True)
+class ScanDefinition:
+    """The scan a policy reads: ``beams`` rays at ``angle_min_rad + k * angle_increment_rad``.
+
+    Angles are counter-clockwise about +z from the robot's +x axis (ROS LaserScan conventions);
+    ranges are clipped to [range_min_m, range_max_m] and scaled by 1 / range_max_m; a reading of
+    ``no_return_m`` (or any value <= 0) means "nothing within range". ``stack`` scans, oldest first.
+    """
+
+    beams: int
+    angle_min_rad: float
+    angle_increment_rad: float
+    range_min_m: float
+    range_max_m: float
+    no_return_m: float
+    stack: int = SCAN_STACK
+
+    @classmethod
+    def from_robot(cls, robot: RobotSpec, stack: int = SCAN_STACK) -> ScanDefinition:
+        """The robot's lidar as its MJCF declares it."""
+        return cls(
+            beams=robot.lidar_beams,
+            angle_min_rad=robot.lidar_angle_min_rad,
+            angle_increment_rad=robot.lidar_angle_increment_rad,
+            range_min_m=robot.lidar_range_min_m,
+            range_max_m=robot.lidar_range_max_m,
+            no_return_m=robot.lidar_no_return_m,
+            stack=stack,
+        )
+
+    def beam_angles_rad(self) -> np.ndarray:
+        """(beams,) beam angles in the robot frame, as ``RobotSpec.beam_angles_rad``."""
+        return self.angle_min_rad + self.angle_increment_rad * np.arange(self.beams)
+
+    def check(self) -> str | None:
+        """What is wrong with these numbers, or None."""
+        if not (isinstance(self.beams, int) and self.beams > 0 and isinstance(self.stack, int) and self.stack > 0):
+            return f"beams ({self.beams!r}) and stack ({self.stack!r}) must be positive integers"
+        floats = (self.angle_min_rad, self.angle_increment_rad, self.range_min_m, self.range_max_m, self.no_return_m)
+        if not all(math.isfinite(v) for v in floats):
+            return "angles and ranges must be finite"
+        if self.angle_increment_rad == 0.0:
+            return "angle_increment_rad is 0"
+        if not 0.0 < self.range_min_m < self.range_max_m:
+            return f"needs 0 < range_min_m < range_max_m, got {self.range_min_m} and {self.range_max_m}"
+        if self.no_return_m > 0.0:
+            return f"no_return_m must be <= 0 (the observation reads <= 0 as no return), got {self.no_return_m}"
+        return None
+
+
+@dataclass(frozen=True)
+class DeploySpec:
+    """Everything beyond the graph that turns sensor readings into the policy's input and its output into commands."""
+
+    scan: ScanDefinition
+    max_linear_speed_mps: float  # proprio[0] = odometry speed / this
+    max_angular_speed_radps: float  # proprio[1] = odometry yaw rate / this
+    action_low: tuple[float, float]  # (v m/s, w rad/s): the runner's commands lie in [low, high]
+    action_high: tuple[float, float]
+
+    @classmethod
+    def from_robot(cls, robot: RobotSpec, stack: int = SCAN_STACK) -> DeploySpec:
+        """The robot's parameters and the environment's action box (``env.interface.action_bounds``)."""
+        from warehouse_mj.env.interface import action_bounds
+
+        low, high = action_bounds(robot)
+        return cls(
+            scan=ScanDefinition.from_robot(robot, stack),
+            max_linear_speed_mps=robot.max_linear_speed_mps,
+            max_angular_speed_radps=robot.max_angular_speed_radps,
+            action_low=(float(low[0]), float(low[1])),
+            action_high=(float(high[0]), float(high[1])),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for the export's JSON metadata."""
+        out = asdict(self)
+        out["action_low"], out["action_high"] = list(self.action_low), list(self.action_high)
+        out["proprio_fields"] = list(PROPRIO_FIELDS)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: object, where: str) -> DeploySpec:
+        """The block an export recorded; one-line UserError naming ``where`` if it is malformed."""
+
+        def bad(problem: str) -> UserError:
+            return UserError(f"{where}: bad deploy metadata: {problem}")
+
+        if not isinstance(data, Mapping):
+            raise bad(f"expected a mapping, got {type(data).__name__}")
+        try:
+            scan = dict(data["scan"])
+            scan_def = ScanDefinition(
+                beams=_integer(scan["beams"]),
+                angle_min_rad=float(scan["angle_min_rad"]),
+                angle_increment_rad=float(scan["angle_increment_rad"]),
+                range_min_m=float(scan["range_min_m"]),
+                range_max_m=float(scan["range_max_m"]),
+                no_return_m=float(scan["no_return_m"]),
+                stack=_integer(scan["stack"]),
+            )
+            low = tuple(float(v) for v in data["action_low"])
+            high = tuple(float(v) for v in data["action_high"])
+            spec = cls(
+                scan=scan_def,
+                max_linear_speed_mps=float(data["max_linear_speed_mps"]),
+                max_angular_speed_radps=float(data["max_angular_speed_radps"]),
+                action_low=low,  # type: ignore[arg-type]
+                action_high=high,  # type: ignore[arg-type]
+            )
+        except KeyError as exc:
+            raise bad(f"lacks {exc.args[0]!r}") from None
+        except (TypeError, ValueError) as exc:
+            raise bad(str(exc)) from None
+        problem = scan_def.check() or spec._check()
+        if problem:
+            raise bad(problem)
+        fields = data.get("proprio_fields", list(PROPRIO_FIELDS))
+        if list(fields) != list(PROPRIO_FIELDS):
+            raise bad(f"its proprioception is {list(fields)}, this code builds {list(PROPRIO_FIELDS)}")
+        return spec
+
+    def _check(self) -> str | None:
+        speeds = (self.max_linear_speed_mps, self.max_angular_speed_radps)
+        if not all(math.isfinite(v) and v > 0.0 for v in speeds):
+            return f"speed limits must be positive, got {speeds}"
+        box = (*self.action_low, *self.action_high)
+        if len(self.action_low) != 2 or len(self.action_high) != 2 or not all(math.isfinite(v) for v in box):
+            return "the action box must be two finite (v, w) pairs"
+        if not all(lo < hi for lo, hi in zip(self.action_low, self.action_high, strict=True)):
+            return f"the action box needs low < high, got {self.action_low} and {self.action_high}"
+        return None
+
+
+def _integer(value: object) -> int:
+    """``value`` as an int if it is one (JSON may give 360.0); ValueError otherwise."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) or value % 1:
+        raise ValueError(f"expected an integer, got {value!r}")
+    return int(value)
