@@ -10,7 +10,7 @@ so ``OnPolicyRunner.load`` reads our files and ours read a runner's file saved w
 that it loads with ``weights_only=True``) holds::
 
     format: "warehouse-mj-policy", version: 1
-    actor_cfg:    the actor's model config: {"class_name": "training.models:ScanModel", **kwargs}
+    actor_cfg:    the actor's model config: {"class_name": "warehouse_mj_train.models:ScanModel", **kwargs}
     obs_groups:   the groups the actor reads, in order, e.g. ["scan", "proprio"]
     obs_shapes:   per-environment shapes of those groups, e.g. {"scan": [3, 360], "proprio": [4]}
     num_actions:  2
@@ -19,8 +19,14 @@ that it loads with ``weights_only=True``) holds::
     extra:        free plain-data notes of the caller (training config, seed, iteration, ...)
 
 Loading never unpickles code: ``torch.load(weights_only=True)``, and the model class named in the
-file must be an rsl-rl ``MLPModel`` subclass from ``training`` or ``rsl_rl``. Every way a file can
-be unusable is a one-line ``UserError``.
+file must be an rsl-rl ``MLPModel`` subclass from ``warehouse_mj_train`` or ``rsl_rl``. Every way a
+file can be unusable is a one-line ``UserError``.
+
+Files written before the training code was renamed name their classes ``training.models:...``:
+``LEGACY_MODULES`` maps that package to ``warehouse_mj_train`` when a file is read (never importing
+a package called ``training``), and a ScanModel config of those days, which left ``range_max_m``
+to the model's default (the robot's lidar range, then copied into the code), gets the robot's
+lidar range from its MJCF.
 """
 
 from __future__ import annotations
@@ -32,15 +38,19 @@ import zipfile
 from collections.abc import Mapping, Sequence
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
 from torch import nn
 
-from training.models import squash_actions
-from warehouse_mj.errors import UserError
+from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.fileio import write_bytes_atomic
+from warehouse_mj.robot import load_robot_spec
+from warehouse_mj_train.models import ScanModel, squash_actions
+
+if TYPE_CHECKING:
+    from warehouse_mj.env.interface import NavState
 
 META_KEY = "warehouse_mj"
 FORMAT = "warehouse-mj-policy"
@@ -48,13 +58,30 @@ FORMAT_VERSION = 1
 _META_KEYS = ("format", "version", "actor_cfg", "obs_groups", "obs_shapes", "num_actions", "action_low", "action_high")
 # Packages a checkpoint may name model classes from: importing any other module named by a file
 # would run code the file's author chose.
-_MODEL_PACKAGES = ("training", "rsl_rl")
+_MODEL_PACKAGES = ("warehouse_mj_train", "rsl_rl")
+# Package names of classes in files written before a rename -> today's name (see the module's docstring).
+LEGACY_MODULES = {"training": "warehouse_mj_train"}
+_SCAN_MODEL = f"{ScanModel.__module__}:{ScanModel.__qualname__}"
 
 
-def _one_line(text: object, limit: int = 240) -> str:
-    """Collapse an exception message to one short line (torch's are paragraphs)."""
-    line = " ".join(str(text).split())
-    return line if len(line) <= limit else line[: limit - 3] + "..."
+def current_class_name(name: str) -> str:
+    """``name`` ("module:Qualname" or "module.Qualname") with a legacy top-level package renamed."""
+    top, sep, rest = name.partition(".")
+    if ":" in top:  # "package:Class": the package itself is the module
+        top, sep, rest = name.partition(":")
+    return f"{LEGACY_MODULES[top]}{sep}{rest}" if top in LEGACY_MODULES and sep else name
+
+
+def _upgrade_legacy(meta: dict[str, Any]) -> None:
+    """Bring a file's actor config to today's names, in place (see the module's docstring)."""
+    cfg = meta["actor_cfg"]
+    if isinstance(cfg.get("class_name"), str):
+        cfg["class_name"] = current_class_name(cfg["class_name"])
+    dist = cfg.get("distribution_cfg")
+    if isinstance(dist, dict) and isinstance(dist.get("class_name"), str):
+        dist["class_name"] = current_class_name(dist["class_name"])
+    if cfg.get("class_name") == _SCAN_MODEL and "range_max_m" not in cfg:
+        cfg["range_max_m"] = load_robot_spec().lidar_range_max_m
 
 
 def _is_plain(value: object) -> bool:
@@ -79,7 +106,7 @@ def _package_version(name: str) -> str:
 def _class_name(cls_or_name: object) -> str:
     """A config's class_name as a "module:Qualname" string (configs may hold the class itself)."""
     if isinstance(cls_or_name, str):
-        return cls_or_name
+        return current_class_name(cls_or_name)
     if isinstance(cls_or_name, type):
         return f"{cls_or_name.__module__}:{cls_or_name.__qualname__}"
     raise TypeError(f"class_name must be a string or a class, got {cls_or_name!r}")
@@ -103,7 +130,7 @@ def policy_metadata(
     """
     cfg = dict(model_cfg)
     if "class_name" not in cfg:
-        raise ValueError("model_cfg needs a class_name, e.g. 'training.models:ScanModel'")
+        raise ValueError(f"model_cfg needs a class_name, e.g. {_SCAN_MODEL!r}")
     cfg["class_name"] = _class_name(cfg["class_name"])
     dist = cfg.get("distribution_cfg")
     if isinstance(dist, Mapping) and "class_name" in dist:
@@ -182,9 +209,7 @@ def save_policy_checkpoint(
     try:  # what load_actor will do: catch anything that only a full unpickle could restore
         torch.load(io.BytesIO(buffer.getvalue()), map_location="cpu", weights_only=True)
     except Exception as exc:
-        raise ValueError(
-            f"refusing to save {path}: it would not load with weights_only=True: {_one_line(exc)}"
-        ) from exc
+        raise ValueError(f"refusing to save {path}: it would not load with weights_only=True: {one_line(exc)}") from exc
     write_bytes_atomic(path, buffer.getvalue())
     return path
 
@@ -205,7 +230,7 @@ def read_checkpoint(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
         elif not zipfile.is_zipfile(path):
             reason = "it is not a complete file written by torch.save"
         else:
-            reason = f"{type(exc).__name__}: {_one_line(exc, 120)}"
+            reason = f"{type(exc).__name__}: {one_line(exc, 120)}"
         raise UserError(f"{path} is not a loadable PyTorch checkpoint ({reason})") from None
     if not isinstance(loaded, dict):
         raise UserError(f"{path} is not a warehouse-mj checkpoint: it holds a {type(loaded).__name__}, not a dict")
@@ -214,7 +239,7 @@ def read_checkpoint(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
     if not isinstance(meta, dict):
         raise UserError(
             f"{path} is not a warehouse-mj policy checkpoint: no infos['{META_KEY}'] metadata "
-            "(save with training.checkpoint.save_policy_checkpoint or runner.save(infos=...))"
+            "(save with warehouse_mj_train.checkpoint.save_policy_checkpoint or runner.save(infos=...))"
         )
     missing = [k for k in _META_KEYS if k not in meta]
     if meta.get("format") != FORMAT:
@@ -226,6 +251,7 @@ def read_checkpoint(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
             f"{path}: checkpoint format version {meta['version']!r} is newer than this code reads ({FORMAT_VERSION})"
         )
     _check_meta(meta, path)
+    _upgrade_legacy(meta)
     if not isinstance(loaded.get("actor_state_dict"), dict):
         raise UserError(f"{path}: checkpoint has no actor_state_dict")
     return loaded, meta
@@ -261,6 +287,7 @@ def _resolve_class(name: object, base: type, what: str) -> type:
 
     if not isinstance(name, str) or not name:
         raise UserError(f"{what} class_name must be a non-empty string, got {name!r}")
+    name = current_class_name(name)
     if ":" in name or "." in name:
         module = name.split(":")[0] if ":" in name else name.rsplit(".", 1)[0]
         if module.split(".")[0] not in _MODEL_PACKAGES:
@@ -268,7 +295,7 @@ def _resolve_class(name: object, base: type, what: str) -> type:
     try:
         cls = resolve_callable(name)
     except Exception as exc:
-        raise UserError(f"unknown {what} class {name!r}: {_one_line(exc)}") from None
+        raise UserError(f"unknown {what} class {name!r}: {one_line(exc)}") from None
     if not (isinstance(cls, type) and issubclass(cls, base)):
         raise UserError(f"{what} class {name!r} is not a {base.__name__}")
     return cls
@@ -293,7 +320,7 @@ def build_actor(meta: Mapping[str, Any]) -> nn.Module:
         )
         actor = cls(obs, {"actor": groups}, "actor", int(meta["num_actions"]), **cfg)
     except Exception as exc:
-        raise UserError(f"cannot build the checkpoint's {cls.__name__} from its config: {_one_line(exc)}") from None
+        raise UserError(f"cannot build the checkpoint's {cls.__name__} from its config: {one_line(exc)}") from None
     return actor.eval()
 
 
@@ -329,8 +356,10 @@ class TorchPolicy:
     """A checkpoint's actor as an evaluation ``Policy``: deterministic, squashed to the action box, CPU.
 
     Acts with the distribution's mean (no sampling: evaluation compares policies, not their noise),
-    squashed by :func:`training.models.squash_actions` into the box recorded in the checkpoint,
+    squashed by :func:`warehouse_mj_train.models.squash_actions` into the box recorded in the checkpoint,
     exactly as the training wrapper squashes samples and the ONNX export squashes the mean.
+    Registered in pyproject.toml as the ``pt`` entry point of ``warehouse_mj.policy_loaders``:
+    ``warehouse_mj.policies.load_policy`` opens ``.pt`` files through it without importing this package.
     """
 
     def __init__(self, path: str | Path, num_envs: int) -> None:
@@ -350,8 +379,8 @@ class TorchPolicy:
             with torch.inference_mode():
                 self.actor.reset(torch.as_tensor(np.asarray(done, dtype=bool)))
 
-    def act(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
-        """(N, 2) float64 commands [v, w] for the observations of the N environments."""
+    def act(self, obs: Mapping[str, np.ndarray], state: NavState | None = None) -> np.ndarray:
+        """(N, 2) float64 commands [v, w] for the observations of the N environments (``state`` is not read)."""
         from tensordict import TensorDict
 
         tensors = {}

@@ -1,15 +1,17 @@
-"""ONNX export of a checkpoint's whole deterministic actor, and the ONNX file as an evaluation ``Policy``.
+"""ONNX export of a checkpoint's whole deterministic actor, for the torch-free deploy side.
 
 rsl-rl's own ``as_onnx`` exporters copy only the normaliser and the MLP, and would silently drop
-the scan encoder; ``export_onnx`` instead exports :meth:`training.models.ScanModel.export_module`:
-circular conv encoder, proprio normaliser, MLP, mean and :func:`training.models.squash_actions`,
+the scan encoder; ``export_onnx`` instead exports :meth:`warehouse_mj_train.models.ScanModel.export_module`:
+circular conv encoder, proprio normaliser, MLP, mean and :func:`warehouse_mj_train.models.squash_actions`,
 so the graph maps ``scan`` [batch, 3, 360] and ``proprio`` [batch, 4] straight to ``action``
 [batch, 2] in the robot's action box. The batch axis is dynamic. Weights are embedded (no
 ``.onnx.data`` side file: the model is a few hundred KB), so the export is one file written
-atomically, and the checkpoint's metadata travels in the model's ``metadata_props``.
+atomically. The model's ``metadata_props["warehouse_mj"]`` holds the checkpoint's metadata and a
+``deploy`` block (``warehouse_mj.deploy.spec.DeploySpec``: the lidar's beam layout and ranges, the
+scan stack depth, the speed limits and the action box, from the robot's MJCF at export time), which
+is what ``warehouse_mj.deploy.PolicyRunner`` rebuilds the observation from on a robot.
 
-Importing this module costs nothing heavy: torch is imported by ``export_onnx`` and onnxruntime
-by ``OnnxPolicy``, so evaluating an ONNX policy never loads torch.
+Importing this module costs nothing heavy: torch is imported by ``export_onnx``.
 """
 
 from __future__ import annotations
@@ -19,40 +21,43 @@ import logging
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from warehouse_mj.deploy.graph import ACTION_OUTPUT, META_KEY
+from warehouse_mj.deploy.spec import DEPLOY_KEY, DeploySpec
 from warehouse_mj.errors import UserError
 from warehouse_mj.fileio import write_bytes_atomic
+from warehouse_mj.observation import PROPRIO_DIM
 
-META_KEY = "warehouse_mj"  # the metadata_props entry: JSON of the checkpoint's metadata
+if TYPE_CHECKING:
+    from warehouse_mj.robot import RobotSpec
+
 OPSET = 18
 _VERIFY_TOLERANCE = 1e-4  # onnxruntime vs torch on random inputs, in action units
 
 
-def _one_line(text: object, limit: int = 200) -> str:
-    """Collapse an exception message to one short line."""
-    line = " ".join(str(text).split())
-    return line if len(line) <= limit else line[: limit - 3] + "..."
-
-
-def export_onnx(checkpoint_path: str | Path, onnx_path: str | Path) -> Path:
+def export_onnx(checkpoint_path: str | Path, onnx_path: str | Path, robot: RobotSpec | None = None) -> Path:
     """Export the checkpoint's deterministic, squashed actor to one self-contained ONNX file.
 
-    The graph is checked against the torch model on random inputs (two batch sizes) before the
-    file is written; a mismatch is an exporter bug and raises RuntimeError. A stale
-    ``<onnx_path>.data`` from another exporter is left alone: the new file does not refer to it.
+    ``robot`` (default: the robot's MJCF) gives the deploy block; a checkpoint whose observation
+    does not fit that robot (scan beams, lidar range) is refused with a UserError. The graph is
+    checked against the torch model on random inputs (two batch sizes) before the file is
+    written; a mismatch is an exporter bug and raises RuntimeError. A stale ``<onnx_path>.data``
+    from another exporter is left alone: the new file does not refer to it.
     """
     import torch
     from torch.export import Dim
 
-    from training.checkpoint import load_actor
+    from warehouse_mj.robot import load_robot_spec
+    from warehouse_mj_train.checkpoint import load_actor
 
     checkpoint_path, onnx_path = Path(checkpoint_path), Path(onnx_path)
     actor, meta = load_actor(checkpoint_path)
     if not hasattr(actor, "export_module"):
         raise UserError(f"{checkpoint_path}: a {type(actor).__name__} actor has no ONNX export (ScanModel has)")
+    deploy = _deploy_spec(robot or load_robot_spec(), meta, checkpoint_path)
     module = actor.export_module(
         torch.tensor(meta["action_low"], dtype=torch.float32), torch.tensor(meta["action_high"], dtype=torch.float32)
     )
@@ -71,7 +76,7 @@ def export_onnx(checkpoint_path: str | Path, onnx_path: str | Path) -> Path:
                 dummy,
                 None,
                 input_names=module.input_names,
-                output_names=["action"],
+                output_names=[ACTION_OUTPUT],
                 dynamic_shapes=dynamic_shapes,
                 opset_version=OPSET,
                 dynamo=True,
@@ -80,7 +85,13 @@ def export_onnx(checkpoint_path: str | Path, onnx_path: str | Path) -> Path:
     finally:
         onnx_logger.setLevel(level)
     proto = program.model_proto
-    info = {**meta, "source_checkpoint": checkpoint_path.name, "inputs": module.input_names, "output": "action"}
+    info = {
+        **meta,
+        "source_checkpoint": checkpoint_path.name,
+        "inputs": module.input_names,
+        "output": ACTION_OUTPUT,
+        DEPLOY_KEY: deploy.to_dict(),
+    }
     entry = proto.metadata_props.add()
     entry.key, entry.value = META_KEY, json.dumps(info, sort_keys=True)
     data = proto.SerializeToString()
@@ -100,61 +111,25 @@ def _verify(data: bytes, module: Any, meta: Mapping[str, Any]) -> None:
         inputs = [torch.rand(n, *t.shape[1:], generator=generator) for t in module.get_dummy_inputs()]
         with torch.inference_mode():
             expected = module(*inputs).numpy()
-        got = session.run(["action"], {k: v.numpy() for k, v in zip(module.input_names, inputs, strict=True)})[0]
+        got = session.run([ACTION_OUTPUT], {k: v.numpy() for k, v in zip(module.input_names, inputs, strict=True)})[0]
         if got.shape != (n, meta["num_actions"]) or not np.allclose(got, expected, atol=_VERIFY_TOLERANCE, rtol=0):
             raise RuntimeError(f"ONNX export does not reproduce the torch actor (batch {n}); not writing it")
 
 
-class OnnxPolicy:
-    """An exported policy (``export_onnx``) as an evaluation ``Policy``, on onnxruntime's CPU provider.
-
-    One intra-op thread by default: evaluation runs one policy per worker process, and a small
-    graph at N <= 64 gains little from threads that the other workers need.
-    """
-
-    def __init__(self, path: str | Path, num_envs: int, threads: int = 1) -> None:
-        import onnxruntime as ort
-
-        path = Path(path)
-        if not path.is_file():
-            raise UserError(f"no ONNX policy at {path}")
-        options = ort.SessionOptions()
-        options.intra_op_num_threads = threads
-        options.inter_op_num_threads = 1
-        options.log_severity_level = 3  # errors only: bad files are reported as UserError below
-        try:
-            self.session = ort.InferenceSession(str(path), sess_options=options, providers=["CPUExecutionProvider"])
-        except Exception as exc:
-            raise UserError(f"{path} is not a loadable ONNX model: {_one_line(exc)}") from None
-        props = self.session.get_modelmeta().custom_metadata_map
-        try:
-            self.meta: dict[str, Any] = json.loads(props[META_KEY])
-        except (KeyError, ValueError):
-            raise UserError(
-                f"{path} is not a warehouse-mj policy export (no '{META_KEY}' metadata); "
-                "export checkpoints with training.export.export_onnx"
-            ) from None
-        self.name = path.stem
-        self.num_envs = int(num_envs)
-        self.inputs = {i.name: tuple(i.shape[1:]) for i in self.session.get_inputs()}
-        outputs = [o.name for o in self.session.get_outputs()]
-        if "action" not in outputs:
-            raise UserError(f"{path}: the ONNX graph has no 'action' output (outputs: {outputs})")
-
-    def reset(self, done: np.ndarray) -> None:
-        """Nothing to reset: exported actors are feed-forward."""
-
-    def act(self, obs: Mapping[str, np.ndarray]) -> np.ndarray:
-        """(N, 2) float64 commands [v, w] for the observations of the N environments."""
-        feeds = {}
-        for name, shape in self.inputs.items():
-            if name not in obs:
-                raise UserError(f"policy {self.name} reads observation {name!r}, which the environment lacks")
-            array = np.ascontiguousarray(obs[name], dtype=np.float32)
-            if array.shape[1:] != shape:
-                raise UserError(
-                    f"policy {self.name} expects {name} of shape {shape} per environment, "
-                    f"the environment gives {array.shape[1:]}"
-                )
-            feeds[name] = array
-        return self.session.run(["action"], feeds)[0].astype(np.float64)
+def _deploy_spec(robot: RobotSpec, meta: Mapping[str, Any], checkpoint_path: Path) -> DeploySpec:
+    """The robot's deploy block, after checking that the checkpoint's observation is the one it makes."""
+    shapes = {g: [int(d) for d in s] for g, s in meta["obs_shapes"].items()}
+    scan_shape = shapes.get("scan", [])
+    fits = len(scan_shape) == 2 and scan_shape[0] > 0 and scan_shape[1] == robot.lidar_beams
+    if not fits or shapes.get("proprio") != [PROPRIO_DIM] or set(shapes) != {"scan", "proprio"}:
+        raise UserError(
+            f"{checkpoint_path}: the actor reads {shapes}; the deploy runner builds scan [stack, "
+            f"{robot.lidar_beams}] and proprio [{PROPRIO_DIM}] from the robot's sensors"
+        )
+    range_max_m = meta["actor_cfg"].get("range_max_m", robot.lidar_range_max_m)
+    if range_max_m != robot.lidar_range_max_m:
+        raise UserError(
+            f"{checkpoint_path}: the actor was built for a {range_max_m} m scan range, "
+            f"the robot's lidar reaches {robot.lidar_range_max_m} m"
+        )
+    return DeploySpec.from_robot(robot, stack=scan_shape[0])

@@ -5,11 +5,14 @@ convolutions, concatenates them with the proprioceptive state and maps the resul
 connected layers to the mean (and std) of the action distribution. :class:`ScanModel` is that
 network as an rsl-rl 5.5.1 model, so ``OnPolicyRunner`` builds it from a plain config::
 
-    {"class_name": "training.models:ScanModel", "hidden_dims": [128, 128], "activation": "elu",
-     "obs_normalization": True, "encoder_channels": [8, 16], "distribution_cfg": {...}}
+    {"class_name": "warehouse_mj_train.models:ScanModel", "hidden_dims": [128, 128], "activation": "elu",
+     "obs_normalization": True, "encoder_channels": [8, 16], "range_max_m": 12.0, "distribution_cfg": {...}}
 
-Observation groups (the env's, see ``warehouse_mj.env.batched``): ``scan`` (N, 3, 360) ranges / 12 m
-in [0, 1], oldest scan first, beam k at k degrees counter-clockwise, and ``proprio`` (N, 4). The
+Observation groups (the env's, see ``warehouse_mj.observation``): ``scan`` (N, 3, 360) ranges / the
+lidar's range_max in [0, 1], oldest scan first, beam k at k degrees counter-clockwise, and
+``proprio`` (N, 4). ``range_max_m`` is that scale; it is a robot parameter, so it comes from the
+MJCF (``default_actor_cfg`` reads ``warehouse_mj.robot.load_robot_spec().lidar_range_max_m``) and
+the models take it as an explicit argument. The
 runner's ``obs_groups`` names, per observation set, the groups a model reads, e.g.
 ``{"actor": ["scan", "proprio"], "critic": ["scan", "proprio"]}``. A model routes its one 3D group
 (``scan_group``, (N, channels, beams)) to the encoder *unnormalised*: the scan is already in [0, 1]
@@ -19,7 +22,7 @@ and joined with the encoder's features in front of the MLP.
 
 The actor's deterministic output is the Gaussian mean in an unbounded space; :func:`squash_actions`
 is the one map from it to the robot's action box, used by the training environment wrapper, by
-``training.checkpoint.TorchPolicy`` and inside the exported ONNX graph, so all three agree.
+``warehouse_mj_train.checkpoint.TorchPolicy`` and inside the exported ONNX graph, so all three agree.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ from rsl_rl.utils import resolve_nn_activation
 from tensordict import TensorDict
 from torch import nn
 
-SCAN_RANGE_MAX_M = 12.0  # the env's scan is ranges / 12 m (warehouse_mj.env.batched)
+from warehouse_mj.robot import RobotSpec, load_robot_spec
 
 
 def squash_actions(mean: torch.Tensor, low: torch.Tensor, high: torch.Tensor) -> torch.Tensor:
@@ -59,21 +62,26 @@ def default_distribution_cfg() -> dict[str, Any]:
     return {"class_name": "GaussianDistribution", "init_std": 0.6, "std_type": "log", "std_range": [0.05, 1.0]}
 
 
-def default_actor_cfg() -> dict[str, Any]:
-    """A fresh actor config for ``train_cfg["actor"]``: small enough for PPO on two CPU cores."""
+def default_actor_cfg(robot: RobotSpec | None = None) -> dict[str, Any]:
+    """A fresh actor config for ``train_cfg["actor"]``: small enough for PPO on two CPU cores.
+
+    ``range_max_m`` is the lidar's, from ``robot`` (by default the robot's MJCF).
+    """
+    robot = robot or load_robot_spec()
     return {
-        "class_name": "training.models:ScanModel",
+        "class_name": "warehouse_mj_train.models:ScanModel",
         "hidden_dims": [128, 128],
         "activation": "elu",
         "obs_normalization": True,
         "encoder_channels": [8, 16],
+        "range_max_m": robot.lidar_range_max_m,
         "distribution_cfg": default_distribution_cfg(),
     }
 
 
-def default_critic_cfg() -> dict[str, Any]:
+def default_critic_cfg(robot: RobotSpec | None = None) -> dict[str, Any]:
     """A fresh critic config for ``train_cfg["critic"]``: the actor's network without a distribution."""
-    cfg = default_actor_cfg()
+    cfg = default_actor_cfg(robot)
     del cfg["distribution_cfg"]
     return cfg
 
@@ -111,9 +119,10 @@ class ScanEncoder(nn.Module):
     the activation, a max-pool to ``pool_bins`` sectors of bearing (max: the nearest obstacle in a
     sector is what matters), flatten, one linear layer with the activation.
 
-    Near field: the scan is ranges / 12 m, which squeezes the first metre into 0-0.08; the extra
-    channels ``clamp(1 - r / near_field_m, 0, 1)`` per scan spread the close range over [0, 1]
-    (stack.md: this halved early collisions in a prototype).
+    Near field: the scan is ranges / range_max_m (12 m on the diffbot), which squeezes the first
+    metre into 0-0.08; the extra channels ``clamp(1 - r / near_field_m, 0, 1)`` per scan spread the
+    close range over [0, 1] (stack.md: this halved early collisions in a prototype). ``range_max_m``
+    is the scan's scale, the lidar's range_max (``RobotSpec.lidar_range_max_m``).
     """
 
     def __init__(
@@ -127,7 +136,8 @@ class ScanEncoder(nn.Module):
         feature_dim: int = 64,
         activation: str = "elu",
         near_field_m: float | None = 2.0,
-        range_max_m: float = SCAN_RANGE_MAX_M,
+        *,
+        range_max_m: float,
     ) -> None:
         super().__init__()
         if not channels:
@@ -181,7 +191,8 @@ class ScanModel(MLPModel):
 
     Beyond ``MLPModel``'s arguments: ``encoder_channels`` (one circular conv per entry),
     ``encoder_kernel``, ``encoder_stride``, ``encoder_pool_bins``, ``encoder_features``,
-    ``near_field_m`` (None or 0 for no near-field channels) and ``range_max_m`` (the scan's scale).
+    ``near_field_m`` (None or 0 for no near-field channels) and ``range_max_m`` (the scan's scale, the
+    lidar's range_max: required, as configs from ``default_actor_cfg`` carry it).
     """
 
     def __init__(
@@ -201,7 +212,8 @@ class ScanModel(MLPModel):
         encoder_pool_bins: int = 18,
         encoder_features: int = 64,
         near_field_m: float | None = 2.0,
-        range_max_m: float = SCAN_RANGE_MAX_M,
+        *,
+        range_max_m: float,
     ) -> None:
         # Set before MLPModel.__init__, which calls _get_obs_dim and _get_latent_dim.
         self.scan_group = scan_group
@@ -221,7 +233,7 @@ class ScanModel(MLPModel):
             encoder_features,
             activation,
             near_field_m,
-            range_max_m,
+            range_max_m=range_max_m,
         )
 
     def get_latent(
@@ -257,7 +269,7 @@ class ScanModel(MLPModel):
 
     def as_jit(self) -> nn.Module:
         """Refused: MLPModel's TorchScript copy would silently drop the encoder; export ONNX instead."""
-        raise NotImplementedError("ScanModel has no TorchScript export; use training.export.export_onnx")
+        raise NotImplementedError("ScanModel has no TorchScript export; use warehouse_mj_train.export.export_onnx")
 
     def _get_obs_dim(self, obs: TensorDict, obs_groups: dict[str, list[str]], obs_set: str) -> tuple[list[str], int]:
         """Split the set's groups: ``scan_group`` (3D) to the encoder, the 2D groups to the MLP."""
@@ -350,7 +362,6 @@ def parameter_count(module: nn.Module) -> int:
 
 
 __all__ = [
-    "SCAN_RANGE_MAX_M",
     "CircularConv1d",
     "ScanEncoder",
     "ScanModel",

@@ -1,8 +1,10 @@
 from __future__ import annotations
 
 import io
-import subprocess
+import json
 import sys
+import tomllib
+from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +13,11 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from training.checkpoint import (
+from warehouse_mj.deploy import DeploySpec, OnnxGraph, OnnxPolicy
+from warehouse_mj.errors import UserError
+from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
+from warehouse_mj.policies import LOADER_GROUP, find_policy_loader, load_policy
+from warehouse_mj_train.checkpoint import (
     FORMAT_VERSION,
     TorchPolicy,
     load_actor,
@@ -19,11 +25,10 @@ from training.checkpoint import (
     read_checkpoint,
     save_policy_checkpoint,
 )
-from training.export import OnnxPolicy, export_onnx
-from training.models import ScanModel, default_actor_cfg, default_critic_cfg, squash_actions
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK
-from warehouse_mj.errors import UserError
-from warehouse_mj.policies import load_policy
+from warehouse_mj_train.export import export_onnx
+from warehouse_mj_train.models import ScanModel, default_actor_cfg, default_critic_cfg, squash_actions
+
+PYPROJECT = Path(__file__).parents[2] / "pyproject.toml"
 
 LOW, HIGH = np.array([0.0, -2.0]), np.array([1.5, 2.0])
 GROUPS = {"actor": ["scan", "proprio"], "critic": ["scan", "proprio"]}
@@ -78,7 +83,7 @@ def test_checkpoint_is_rsl_rl_format_with_metadata(trained):
     assert {"actor_state_dict", "critic_state_dict", "iter", "infos"} <= loaded.keys()
     assert loaded["iter"] == 12
     assert meta["version"] == FORMAT_VERSION
-    assert meta["actor_cfg"]["class_name"] == "training.models:ScanModel"
+    assert meta["actor_cfg"]["class_name"] == "warehouse_mj_train.models:ScanModel"
     assert meta["obs_groups"] == ["scan", "proprio"]
     assert meta["obs_shapes"] == {"scan": [SCAN_STACK, trained["beams"]], "proprio": [PROPRIO_DIM]}
     assert meta["action_low"] == [0.0, -2.0] and meta["action_high"] == [1.5, 2.0]
@@ -104,13 +109,40 @@ def test_round_trip_gives_the_models_actions(trained):
 
 
 def test_onnx_export_matches_torch(trained):
-    onnx_policy = OnnxPolicy(trained["onnx"], 16)
+    graph = OnnxGraph(trained["onnx"])
     torch_policy = TorchPolicy(trained["path"], 16)
     for n, seed in ((16, 0), (1, 1), (64, 2)):  # the batch axis is dynamic
         obs = obs_np(n, trained["beams"], seed)
-        np.testing.assert_allclose(onnx_policy.act(obs), torch_policy.act(obs), atol=1e-5)
-    assert onnx_policy.name == "nav_policy"
-    assert onnx_policy.act(obs).dtype == np.float64
+        np.testing.assert_allclose(graph.run(obs), torch_policy.act(obs), atol=1e-5)
+    assert graph.run(obs).dtype == np.float64
+
+
+def test_onnx_records_what_the_runner_needs(trained, robot):
+    info = json.loads(onnx.load(str(trained["onnx"])).metadata_props[0].value)
+    assert info["actor_cfg"]["class_name"] == "warehouse_mj_train.models:ScanModel"
+    assert info["deploy"] == DeploySpec.from_robot(robot).to_dict()
+    assert info["deploy"]["scan"] == {
+        "beams": robot.lidar_beams,
+        "angle_min_rad": robot.lidar_angle_min_rad,
+        "angle_increment_rad": robot.lidar_angle_increment_rad,
+        "range_min_m": robot.lidar_range_min_m,
+        "range_max_m": robot.lidar_range_max_m,
+        "no_return_m": robot.lidar_no_return_m,
+        "stack": SCAN_STACK,
+    }
+    assert info["deploy"]["action_low"] == [0.0, -robot.max_angular_speed_radps]
+    assert info["deploy"]["action_high"] == [robot.max_linear_speed_mps, robot.max_angular_speed_radps]
+    assert OnnxGraph(trained["onnx"]).spec == DeploySpec.from_robot(robot)
+
+
+def test_export_refuses_a_robot_the_actor_does_not_fit(trained, robot, tmp_path):
+    import dataclasses
+
+    fewer_beams = dataclasses.replace(robot, lidar_beams=180)
+    assert_one_line_user_error(lambda: export_onnx(trained["path"], tmp_path / "a.onnx", fewer_beams), "scan")
+    shorter = dataclasses.replace(robot, lidar_range_max_m=8.0)
+    assert_one_line_user_error(lambda: export_onnx(trained["path"], tmp_path / "b.onnx", shorter), "12.0 m scan")
+    assert not list(tmp_path.iterdir())
 
 
 def test_onnx_file_is_self_contained_with_named_dynamic_io(trained):
@@ -127,12 +159,40 @@ def test_onnx_file_is_self_contained_with_named_dynamic_io(trained):
     assert any(n.op_type == "Conv" for n in model.graph.node)  # the encoder is in the graph
 
 
-def test_load_policy_returns_both_kinds(trained, robot):
-    torch_policy = load_policy(str(trained["path"]), 4, robot, 0.1)
-    onnx_policy = load_policy(str(trained["onnx"]), 4, robot, 0.1)
-    assert isinstance(torch_policy, TorchPolicy) and isinstance(onnx_policy, OnnxPolicy)
+def declared_loaders() -> list[EntryPoint]:
+    """The policy loaders pyproject.toml registers, as the installed metadata will list them."""
+    declared = tomllib.loads(PYPROJECT.read_text())["project"]["entry-points"][LOADER_GROUP]
+    return [EntryPoint(name, value, LOADER_GROUP) for name, value in declared.items()]
+
+
+def test_pyproject_registers_the_checkpoint_loader(trained):
+    loader = find_policy_loader("pt", declared_loaders())
+    assert loader is TorchPolicy
+    policy = loader(trained["path"], 4)
     obs = obs_np(4, trained["beams"])
-    np.testing.assert_allclose(torch_policy.act(obs), onnx_policy.act(obs), atol=1e-5)
+    np.testing.assert_allclose(policy.act(obs), OnnxGraph(trained["onnx"]).run(obs), atol=1e-5)
+
+
+def test_the_installed_entry_point_is_the_declared_one():
+    installed = [ep for ep in entry_points(group=LOADER_GROUP) if ep.name == "pt"]
+    if not installed:
+        pytest.skip("the installed warehouse-mj metadata predates the entry point: reinstall (pip install -e .)")
+    assert [ep.value for ep in installed] == [ep.value for ep in declared_loaders() if ep.name == "pt"]
+    assert find_policy_loader("pt") is TorchPolicy
+
+
+def test_load_policy_opens_onnx_through_the_deploy_runner(trained, robot):
+    policy = load_policy(str(trained["onnx"]), 4, robot, 0.1)
+    assert isinstance(policy, OnnxPolicy) and policy.name == "nav_policy"
+    assert policy.runner.num_robots == 4
+
+
+def test_loader_lookup_failures_are_one_line(tmp_path):
+    assert_one_line_user_error(lambda: find_policy_loader("pt", []), "no loader for .pt policies is installed")
+    missing = EntryPoint("pt", "warehouse_mj_train_not_here.checkpoint:TorchPolicy", LOADER_GROUP)
+    assert_one_line_user_error(lambda: find_policy_loader("pt", [missing]), "cannot be imported here")
+    other = EntryPoint("pt", "warehouse_mj_train.export:export_onnx", LOADER_GROUP)
+    assert_one_line_user_error(lambda: find_policy_loader("pt", [*declared_loaders(), other]), "several loaders")
 
 
 def assert_one_line_user_error(fn, match: str) -> None:
@@ -144,6 +204,7 @@ def assert_one_line_user_error(fn, match: str) -> None:
 def test_missing_files(tmp_path):
     assert_one_line_user_error(lambda: load_actor(tmp_path / "nope.pt"), "no checkpoint")
     assert_one_line_user_error(lambda: TorchPolicy(tmp_path / "nope.pt", 1), "no checkpoint")
+    assert_one_line_user_error(lambda: OnnxGraph(tmp_path / "nope.onnx"), "no ONNX policy")
     assert_one_line_user_error(lambda: OnnxPolicy(tmp_path / "nope.onnx", 1), "no ONNX policy")
 
 
@@ -181,9 +242,11 @@ def test_bad_metadata_and_weights(trained, tmp_path):
     cases = [
         (lambda d: meta(d).pop("action_low"), "lacks action_low"),
         (lambda d: meta(d).update(version=FORMAT_VERSION + 1), "newer"),
+        (lambda d: meta(d)["actor_cfg"].update(class_name="warehouse_mj_train.models:Nope"), "unknown model class"),
         (lambda d: meta(d)["actor_cfg"].update(class_name="training.models:Nope"), "unknown model class"),
         (lambda d: meta(d)["actor_cfg"].update(class_name="os:system"), "refusing to import"),
-        (lambda d: meta(d)["actor_cfg"].update(class_name="training.models:ScanEncoder"), "is not a MLPModel"),
+        (lambda d: meta(d)["actor_cfg"].update(class_name="trainingx.models:ScanModel"), "refusing to import"),
+        (lambda d: meta(d)["actor_cfg"].update(class_name="warehouse_mj_train.models:ScanEncoder"), "not a MLPModel"),
         (lambda d: meta(d)["actor_cfg"].update(encoder_channels=[4, 16]), "shape mismatch"),
         (lambda d: meta(d)["actor_cfg"].update(bogus=1), "cannot build"),
         (lambda d: d["actor_state_dict"].pop("mlp.0.weight"), "missing: mlp.0.weight"),
@@ -196,21 +259,21 @@ def test_bad_metadata_and_weights(trained, tmp_path):
 def test_corrupt_and_foreign_onnx(tmp_path, trained):
     corrupt = tmp_path / "broken.onnx"
     corrupt.write_bytes(trained["onnx"].read_bytes()[:5000])
-    assert_one_line_user_error(lambda: OnnxPolicy(corrupt, 1), "not a loadable ONNX model")
+    assert_one_line_user_error(lambda: OnnxGraph(corrupt), "not a loadable ONNX model")
     foreign = tmp_path / "foreign.onnx"
     model = onnx.load(str(trained["onnx"]))
     del model.metadata_props[:]
     foreign.write_bytes(model.SerializeToString())
-    assert_one_line_user_error(lambda: OnnxPolicy(foreign, 1), "not a warehouse-mj policy export")
+    assert_one_line_user_error(lambda: OnnxGraph(foreign), "not a warehouse-mj policy export")
     assert_one_line_user_error(lambda: export_onnx(tmp_path / "nope.pt", tmp_path / "x.onnx"), "no checkpoint")
 
 
 def test_policy_refuses_mismatched_observations(trained):
     obs = obs_np(2, trained["beams"])
     halved = {**obs, "scan": obs["scan"][:, :, ::2]}
-    for policy in (TorchPolicy(trained["path"], 2), OnnxPolicy(trained["onnx"], 2)):
-        assert_one_line_user_error(lambda policy=policy: policy.act(halved), "expects scan of shape")
-        assert_one_line_user_error(lambda policy=policy: policy.act({"scan": obs["scan"]}), "lacks")
+    for act in (TorchPolicy(trained["path"], 2).act, OnnxGraph(trained["onnx"]).run):
+        assert_one_line_user_error(lambda act=act: act(halved), "expects scan of shape")
+        assert_one_line_user_error(lambda act=act: act({"scan": obs["scan"]}), "lacks")
 
 
 def test_save_refuses_what_would_not_load(trained, tmp_path):
@@ -226,14 +289,21 @@ def test_save_refuses_what_would_not_load(trained, tmp_path):
     assert not list(tmp_path.iterdir())
 
 
-def test_onnx_policies_run_without_torch(trained, robot):
-    code = (
-        "import sys, numpy as np\n"
-        "from warehouse_mj.policies import load_policy\n"
-        "from warehouse_mj.robot import load_robot_spec\n"
-        f"p = load_policy({str(trained['onnx'])!r}, 2, load_robot_spec(), 0.1)\n"
-        f"p.act({{'scan': np.ones((2, {SCAN_STACK}, {trained['beams']}), np.float32), "
-        f"'proprio': np.zeros((2, {PROPRIO_DIM}), np.float32)}})\n"
-        "assert 'torch' not in sys.modules, 'torch was imported'\n"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=Path(__file__).parents[2])
+def test_checkpoints_written_before_the_rename_still_load(trained, tmp_path):
+    """A file of the old package name: classes "training.models:..." and no recorded range_max_m."""
+
+    def legacy(d):
+        cfg = d["infos"]["warehouse_mj"]["actor_cfg"]
+        cfg["class_name"] = "training.models:ScanModel"
+        del cfg["range_max_m"]  # the models' default then, not recorded
+
+    path = tampered(trained, tmp_path, legacy)
+    raw = torch.load(path, weights_only=True)["infos"]["warehouse_mj"]["actor_cfg"]
+    assert raw["class_name"] == "training.models:ScanModel" and "range_max_m" not in raw
+    actor, meta = load_actor(path)
+    assert meta["actor_cfg"]["class_name"] == "warehouse_mj_train.models:ScanModel"
+    obs = obs_np(8, trained["beams"])
+    np.testing.assert_array_equal(TorchPolicy(path, 8).act(obs), TorchPolicy(trained["path"], 8).act(obs))
+    assert "training" not in sys.modules  # the legacy name is mapped, never imported
+    exported = export_onnx(path, tmp_path / "legacy.onnx")  # and re-exports under today's name
+    assert OnnxGraph(exported).meta["actor_cfg"]["class_name"] == "warehouse_mj_train.models:ScanModel"

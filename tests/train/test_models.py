@@ -1,6 +1,8 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
+import inspect
 
 import pytest
 import torch
@@ -8,8 +10,9 @@ from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
 
-from training.checkpoint import save_policy_checkpoint
-from training.models import (
+from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
+from warehouse_mj_train.checkpoint import save_policy_checkpoint
+from warehouse_mj_train.models import (
     CircularConv1d,
     ScanEncoder,
     ScanModel,
@@ -19,7 +22,6 @@ from training.models import (
     parameter_count,
     squash_actions,
 )
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK
 
 GROUPS = {"actor": ["scan", "proprio"], "critic": ["scan", "proprio"]}
 
@@ -54,6 +56,17 @@ def test_actor_and_critic_build_from_env_shapes(beams):
     assert 20_000 < parameter_count(actor) < 100_000  # small enough for PPO on CPU
 
 
+def test_the_scan_range_comes_from_the_robot(robot, beams):
+    cfg = default_actor_cfg()
+    assert cfg["range_max_m"] == default_critic_cfg()["range_max_m"] == robot.lidar_range_max_m
+    actor = build(cfg, make_obs(2, beams), "actor", 2)
+    assert actor.encoder.near_field_scale == robot.lidar_range_max_m / 2.0  # near_field_m's default
+    shorter = dataclasses.replace(robot, lidar_range_max_m=8.0)
+    assert default_actor_cfg(shorter)["range_max_m"] == 8.0
+    for model in (ScanEncoder, ScanModel):  # no copied default: the caller says which range
+        assert inspect.signature(model).parameters["range_max_m"].default is inspect.Parameter.empty
+
+
 def test_only_proprio_is_normalised(beams):
     obs = make_obs(64, beams)
     actor = build(default_actor_cfg(), obs, "actor", 2)
@@ -85,7 +98,7 @@ def test_conv_sees_beam_359_next_to_beam_0(beams):
 
 def test_encoder_is_rotation_equivariant_across_the_wrap(beams):
     torch.manual_seed(0)
-    encoder = ScanEncoder(SCAN_STACK, beams, channels=(8, 16), stride=2)
+    encoder = ScanEncoder(SCAN_STACK, beams, channels=(8, 16), stride=2, range_max_m=12.0)
     scan = torch.ones(2, SCAN_STACK, beams)
     scan[:, :, 355:] = 0.05  # an obstacle straddling the wrap, near field included
     scan[:, :, :6] = 0.05
@@ -105,7 +118,7 @@ def test_near_field_channels(beams):
     assert x.shape == (1, 2 * SCAN_STACK, beams)
     assert torch.allclose(x[:, SCAN_STACK:, 10], torch.tensor(0.75))  # 1 - 0.5 / 2
     assert torch.all(x[:, SCAN_STACK:, 11] == 0.0)  # beyond 2 m
-    assert ScanEncoder(SCAN_STACK, beams, near_field_m=None).convs[0].conv.in_channels == SCAN_STACK
+    assert ScanEncoder(SCAN_STACK, beams, near_field_m=None, range_max_m=12.0).convs[0].conv.in_channels == SCAN_STACK
 
 
 def test_gradients_reach_every_parameter(beams):
@@ -137,12 +150,12 @@ def test_exports_keep_the_encoder(beams):
 def test_bad_observation_layouts_are_refused(beams):
     obs = make_obs(2, beams)
     with pytest.raises(ValueError, match="scan"):
-        ScanModel(obs, {"actor": ["proprio"]}, "actor", 2)
+        ScanModel(obs, {"actor": ["proprio"]}, "actor", 2, range_max_m=12.0)
     flat = TensorDict({"scan": torch.rand(2, beams), "proprio": torch.rand(2, 4)}, batch_size=[2])
     with pytest.raises(ValueError, match="history, beams"):
-        ScanModel(flat, GROUPS, "actor", 2)
+        ScanModel(flat, GROUPS, "actor", 2, range_max_m=12.0)
     with pytest.raises(ValueError, match="pool bins"):
-        ScanModel(obs, GROUPS, "actor", 2, encoder_pool_bins=7)
+        ScanModel(obs, GROUPS, "actor", 2, encoder_pool_bins=7, range_max_m=12.0)
 
 
 class DummyScanEnv(VecEnv):
