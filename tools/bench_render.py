@@ -29,8 +29,8 @@ import numpy as np
 
 # the package import sets MUJOCO_GL (osmesa without an NVIDIA GPU) before mujoco is imported
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.render.recorder import EpisodeRecorder, eval_episode_env, record_episode
 from warehouse_mj.render.frames import RenderSettings, gl_backend
+from warehouse_mj.render.recorder import EpisodeRecorder, eval_episode_env, record_episode
 
 
 class TurnInPlace:
@@ -41,7 +41,7 @@ class TurnInPlace:
     def reset(self, done: np.ndarray) -> None:
         """Nothing to forget."""
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], state=None) -> np.ndarray:
         """(N, 2): stand still, turn at 0.6 rad/s."""
         n = obs["proprio"].shape[0]
         return np.tile([0.0, 0.6], (n, 1))

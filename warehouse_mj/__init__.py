@@ -1,6 +1,8 @@
 """warehouse-mj: warehouse robot navigation in MuJoCo, with near-miss-aware training.
 
-The simulation package imports and simulates without torch: the RL side lives in ``training/``.
+The simulation package imports and simulates without torch, and never imports the training code
+(``warehouse_mj_train``), which builds on it. Importing it registers ``WarehouseNav-v0`` with
+Gymnasium by name only: the environment's modules load when ``gymnasium.make`` first asks.
 """
 
 from __future__ import annotations
@@ -10,5 +12,9 @@ from __future__ import annotations
 from warehouse_mj.render.gl import configure_gl
 
 configure_gl()
+
+from warehouse_mj.env.gym_registration import register_gym_env  # noqa: E402 (after configure_gl)
+
+register_gym_env()
 
 __version__ = "0.1.0"

@@ -28,50 +28,38 @@ import numpy as np
 
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.env.interface import NavBatch, Observation
 from warehouse_mj.env.parallel import ParallelNavBatch
+from warehouse_mj.robot import RobotSpec
 
 
-def pursuit_actions(env: WarehouseNavBatch) -> np.ndarray:
+def pursuit_actions(obs: Observation, robot: RobotSpec) -> np.ndarray:
     """Steer toward the route's subgoal, slowing for what the lidar sees ahead.
 
     A cheap stand-in for a policy (vectorized, a few microseconds), so that benchmark episodes
     end by success, collision or timeout at rates like a real controller's.
     """
-    heading = env.proprio[:, 3].astype(np.float64)
-    scan = env.scan_stack[:, -1]
+    heading = obs["proprio"][:, 3].astype(np.float64)
+    scan = obs["scan"][:, -1]
     beams = scan.shape[1]
     front = np.concatenate([scan[:, : beams // 12], scan[:, -beams // 12 :]], axis=1).min(axis=1)
-    front_m = front * env.robot.lidar_range_max_m - 0.5 * env.robot.footprint_length_m
+    front_m = front * robot.lidar_range_max_m - 0.5 * robot.footprint_length_m
     w = np.clip(2.0 * heading, -2.0, 2.0)
     v = np.clip(0.8 * (front_m - 0.3), 0.0, 1.2) * (np.abs(heading) < 0.8)
     return np.stack([v, w], axis=1)
 
 
-def _time_env(env: WarehouseNavBatch | ParallelNavBatch, steps: int, outcomes: dict[str, int]) -> float:
-    """Seconds spent in ``env.step`` over ``steps`` control steps."""
+def _time_env(env: NavBatch, obs: Observation, steps: int, outcomes: dict[str, int]) -> tuple[float, Observation]:
+    """Seconds spent in ``env.step`` over ``steps`` control steps from ``obs``, and the last observation."""
     elapsed = 0.0
     for _ in range(steps):
-        actions = pursuit_actions(env)  # the controller's time is not the environment's
+        actions = pursuit_actions(obs, env.robot)  # the controller's time is not the environment's
         start = time.perf_counter()
-        *_, info = env.step(actions)
+        obs, *_, info = env.step(actions)
         elapsed += time.perf_counter() - start
         for episode in info.get("episodes", ()):
             outcomes[episode["outcome"]] = outcomes.get(episode["outcome"], 0) + 1
-    return elapsed
-
-
-def _time_reference(env: WarehouseNavBatch, steps: int) -> float:
-    """Seconds for the same scene to roll out ``steps`` control periods in one C call per world."""
-    elapsed = 0.0
-    for world in env.worlds:
-        saved = world.batch.state.copy()
-        nstep = steps * world.substeps
-        out = {"qpos": np.empty((world.n, nstep, world.model.nq))}
-        start = time.perf_counter()
-        world.batch.rollout(nstep, record=("qpos",), out=out)
-        elapsed += time.perf_counter() - start
-        world.batch.state[:] = saved
-    return elapsed
+    return elapsed, obs
 
 
 def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_reference: bool, processes: int) -> dict:
@@ -80,19 +68,19 @@ def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_refere
     env = ParallelNavBatch(config, num_envs, workers=processes) if parallel else WarehouseNavBatch(config, num_envs)
     reference_env = None
     try:
-        env.reset()
+        obs = env.reset()
         outcomes: dict[str, int] = {}
-        _time_env(env, 10, outcomes)
+        _, obs = _time_env(env, obs, 10, outcomes)
         if with_reference:
             reference_env = WarehouseNavBatch(config, num_envs) if parallel else env
             if parallel:
-                reference_env.reset()
-                _time_env(reference_env, 10, {})
+                _time_env(reference_env, reference_env.reset(), 10, {})
         ours, reference = [], []
         for _ in range(rounds):
-            ours.append(num_envs * steps / _time_env(env, steps, outcomes))
+            elapsed, obs = _time_env(env, obs, steps, outcomes)
+            ours.append(num_envs * steps / elapsed)
             if reference_env is not None:
-                reference.append(num_envs * steps / _time_reference(reference_env, steps))
+                reference.append(num_envs * steps / reference_env.time_physics_reference(steps))
         # each round's ratio pairs two timings taken back to back, so that a shared machine's
         # slow spells cancel out of it; the median over rounds is the reported ratio
         ratios = [a / b for a, b in zip(ours, reference, strict=True)] if reference else []
@@ -113,16 +101,7 @@ def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_refere
 def scene_details(config: EnvConfig) -> dict:
     """Counts and sizes of the benchmarked scene, from a one-environment batch."""
     probe = WarehouseNavBatch(config, 1)
-    world = probe.worlds[0]
-    details = {
-        "people": world.counts.people,
-        "agvs": int(sum(world.counts.agvs_per_track)),
-        "debris": world.counts.debris,
-        "geoms": int(world.model.ngeom),
-        "substeps": world.substeps,
-        "timestep_s": world.timestep_s,
-        "beams": probe.robot.lidar_beams,
-    }
+    details = probe.scene_summary()
     probe.close()
     return details
 

@@ -33,3 +33,9 @@ def line_parameters(
     u = (qp0 * s[1] - qp1 * s[0]) / cross
     v = (qp0 * r[1] - qp1 * r[0]) / cross
     return float(u), float(v), cross
+
+
+def yaw_of(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Heading (yaw, rad) of (..., 4) MuJoCo quaternions (w, x, y, z)."""
+    w, x, y, z = quat_wxyz[..., 0], quat_wxyz[..., 1], quat_wxyz[..., 2], quat_wxyz[..., 3]
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -13,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from warehouse_mj.env.interface import NavState
 from warehouse_mj.errors import UserError
 from warehouse_mj.robot import RobotSpec
 
@@ -25,8 +26,12 @@ class Policy(Protocol):
     def reset(self, done: np.ndarray) -> None:
         """Forget the state of environments whose mask in ``done`` (N,) is true: they start anew."""
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
-        """(N, 2) commands [v (m/s), w (rad/s)] for observations {"scan": (N, 3, B), "proprio": (N, 4)}."""
+    def act(self, obs: dict[str, np.ndarray], state: NavState) -> np.ndarray:
+        """(N, 2) commands [v (m/s), w (rad/s)] for observations {"scan": (N, 3, B), "proprio": (N, 4)}.
+
+        ``state`` is the batch's state record; a policy reads only what the robot senses there
+        (``ranges_m``, odometry), never ground truth (pose, clearance).
+        """
 
 
 def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: float) -> Policy:

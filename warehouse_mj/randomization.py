@@ -238,6 +238,34 @@ def latency_steps(latency_ms: np.ndarray, timestep_s: float) -> np.ndarray:
     return np.rint(np.asarray(latency_ms) / 1000.0 / timestep_s).astype(np.int64)
 
 
+def apply_physics_draws(
+    fields: PhysicsFields,
+    ids: np.ndarray,
+    values: dict[str, np.ndarray],
+    lidar_period_s: float,
+    timestep_s: float,
+    min_lidar_steps: int,
+) -> np.ndarray:
+    """Write one episode's physics draws (``sample`` output, one array per key) into environments ``ids``.
+
+    The one place a physics term meets the model: a new term is a ``TERMS`` entry, its draw in
+    ``sample`` and its line here. The sensor terms (lidar noise and dropout) act in the per-step
+    loop instead (``corrupt_scan``). The lidar's latency is floored at ``min_lidar_steps`` (the
+    sensor pipeline's own age). Call ``Batch.set_const(ids)`` afterwards (mass changes constants)
+    and reset those environments; returns the whole control periods of lidar delay, which the
+    reset must fill before the first scan is read.
+    """
+    randomize_friction(fields, ids, values["floor_friction_scale"])
+    randomize_mass(fields, ids, values["mass_scale"], values["payload_kg"])
+    randomize_motor_strength(fields, ids, values["motor_strength_scale"])
+    wheel_error = np.stack([values["wheel_radius_error_left"], values["wheel_radius_error_right"]], axis=1)
+    randomize_wheel_radius(fields, ids, wheel_error)
+    lidar_steps = np.maximum(latency_steps(values["lidar_latency_ms"], timestep_s), min_lidar_steps)
+    whole_periods = set_lidar_latency(fields, ids, lidar_steps, lidar_period_s, timestep_s)
+    set_actuation_latency(fields, ids, latency_steps(values["actuation_latency_ms"], timestep_s), timestep_s)
+    return whole_periods
+
+
 # ----- sensor terms: in the per-step loop ---------------------------------------------------
 @njit(cache=True)
 def _corrupt(

@@ -13,7 +13,7 @@ from warehouse_mj.errors import UserError
 def run(env: WarehouseNavBatch, steps: int, actions=None):
     history = []
     for _ in range(steps):
-        a = pursuit_actions(env) if actions is None else actions
+        a = pursuit_actions(env.observation(), env.robot) if actions is None else actions
         obs, reward, terminated, truncated, info = env.step(a)
         history.append((obs, reward, terminated, truncated, info))
     return history

@@ -28,7 +28,7 @@ class Scripted:
     def reset(self, done):
         pass
 
-    def act(self, obs):
+    def act(self, obs, state=None):
         heading = obs["proprio"][:, 3].astype(float)
         return np.stack([np.full(len(heading), self.speed), np.clip(2 * heading, -2, 2)], axis=1)
 

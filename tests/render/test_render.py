@@ -17,13 +17,6 @@ from warehouse_mj.bench import pursuit_actions
 from warehouse_mj.env import EnvConfig
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.evaluation.episode_set import episode_set
-from warehouse_mj.render.recorder import (
-    EpisodeRecorder,
-    eval_episode_env,
-    frames_for_seconds,
-    record_episode,
-    sheet_path_for,
-)
 from warehouse_mj.render.frames import RenderSettings
 from warehouse_mj.render.gl import configure_gl, default_gl_backend
 from warehouse_mj.render.overlays import (
@@ -33,6 +26,13 @@ from warehouse_mj.render.overlays import (
     envelope_outline,
     range_colors,
     simplify_polyline,
+)
+from warehouse_mj.render.recorder import (
+    EpisodeRecorder,
+    eval_episode_env,
+    frames_for_seconds,
+    record_episode,
+    sheet_path_for,
 )
 from warehouse_mj.render.sheet import ContactSheet
 
@@ -51,9 +51,9 @@ class PursuitPolicy:
     def reset(self, done: np.ndarray) -> None:
         """Stateless."""
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], state=None) -> np.ndarray:
         """Commands for every environment."""
-        return pursuit_actions(self.env)
+        return pursuit_actions(obs, self.env.robot)
 
 
 class TurnInPlace:
@@ -64,7 +64,7 @@ class TurnInPlace:
     def reset(self, done: np.ndarray) -> None:
         """Stateless."""
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], state=None) -> np.ndarray:
         """Turn at 0.5 rad/s."""
         return np.tile([0.0, 0.5], (obs["proprio"].shape[0], 1))
 
@@ -77,7 +77,7 @@ class FullSpeed:
     def reset(self, done: np.ndarray) -> None:
         """Stateless."""
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], state=None) -> np.ndarray:
         """1.5 m/s, no turn."""
         return np.tile([1.5, 0.0], (obs["proprio"].shape[0], 1))
 
@@ -361,12 +361,12 @@ class FailsOnThirdStep(TurnInPlace):
     def __init__(self) -> None:
         self.calls = 0
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+    def act(self, obs: dict[str, np.ndarray], state=None) -> np.ndarray:
         """Turn, then fail."""
         self.calls += 1
         if self.calls == 3:
             raise RuntimeError("policy crashed")
-        return super().act(obs)
+        return super().act(obs, state)
 
 
 def test_a_render_that_fails_midway_leaves_no_file_and_no_folder(tmp_path):

@@ -21,8 +21,8 @@ from training.checkpoint import (
 )
 from training.export import OnnxPolicy, export_onnx
 from training.models import ScanModel, default_actor_cfg, default_critic_cfg, squash_actions
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK
 from warehouse_mj.errors import UserError
+from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 from warehouse_mj.policies import load_policy
 
 LOW, HIGH = np.array([0.0, -2.0]), np.array([1.5, 2.0])

@@ -19,7 +19,7 @@ from training.models import (
     parameter_count,
     squash_actions,
 )
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK
+from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 
 GROUPS = {"actor": ["scan", "proprio"], "critic": ["scan", "proprio"]}
 

@@ -12,8 +12,9 @@ import dm_env
 import numpy as np
 from dm_env import specs
 
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK, WarehouseNavBatch
+from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 
 
 class WarehouseNavDmEnv(dm_env.Environment):
@@ -64,7 +65,7 @@ class WarehouseNavDmEnv(dm_env.Environment):
         )
 
     def _obs(self) -> dict[str, np.ndarray]:
-        return {"scan": self._batch.scan_stack[0].copy(), "proprio": self._batch.proprio[0].copy()}
+        return {name: value[0] for name, value in self._batch.observation().items()}
 
     def close(self) -> None:
         """Release the simulation."""

@@ -11,10 +11,12 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK, WarehouseNavBatch
+from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.env.gym_registration import GYM_ENV_ID
+from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 
-ENV_ID = "WarehouseNav-v0"
+ENV_ID = GYM_ENV_ID  # registered by ``import warehouse_mj`` (env/gym_registration.py)
 
 
 def _config(config: EnvConfig | dict | None, overrides: dict) -> EnvConfig:
@@ -82,7 +84,7 @@ class WarehouseNavEnv(gymnasium.Env):
         return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), single
 
     def _obs(self) -> dict[str, np.ndarray]:
-        return {"scan": self._batch.scan_stack[0].copy(), "proprio": self._batch.proprio[0].copy()}
+        return {name: value[0] for name, value in self._batch.observation().items()}
 
     def close(self) -> None:
         """Release the simulation."""
@@ -96,9 +98,3 @@ def _first(value):
     if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == 1:
         return value[0]
     return value
-
-
-def register() -> None:
-    """Register WarehouseNav-v0 with Gymnasium (done when warehouse_mj.env is imported)."""
-    if ENV_ID not in gymnasium.registry:
-        gymnasium.register(id=ENV_ID, entry_point="warehouse_mj.env.gym_env:WarehouseNavEnv")

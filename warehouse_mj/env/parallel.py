@@ -7,9 +7,11 @@ single-threaded WarehouseNavBatch, so the Python of one block runs while another
 physics does: the Python leaves the critical path instead of adding to it. Actions and
 observations travel through shared memory; each step's small info dict through a pipe.
 
-Same interface as WarehouseNavBatch for stepping (reset, step, observation, close, proprio,
-scan_stack, action bounds). Episode k is the same episode whichever process runs it; auto-reset
-numbers a worker's episodes with the worker count as stride, so they never collide.
+It satisfies the ``NavBatch`` interface (``env/interface.py``) as WarehouseNavBatch does, so
+evaluation, rendering and training take either. Episode k is the same episode whichever process
+runs it; auto-reset numbers a worker's episodes with the worker count as stride, so they never
+collide. The read side (``state``, ``route_m``, the physics of one environment) asks the workers
+over their pipes: it costs a round trip, and nothing when unused.
 """
 
 from __future__ import annotations
@@ -20,11 +22,15 @@ import os
 import traceback
 from multiprocessing import shared_memory
 
+import mujoco
 import numpy as np
 
-from warehouse_mj.env.batched import PROPRIO_DIM, SCAN_STACK, ActionSpace, WarehouseNavBatch
+from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.env.interface import ActionSpace, NavState, Observation, StepResult
 from warehouse_mj.errors import UserError
+from warehouse_mj.nearmiss import NearMissConfig, NearMissState
+from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 from warehouse_mj.robot import load_robot_spec
 
 # per-environment arrays in the shared block, in order
@@ -82,9 +88,13 @@ def _worker(
     shm = None
     try:
         shm = shared_memory.SharedMemory(name=shm_name)
-        env = WarehouseNavBatch(config.replace(threads=1), stop - start, auto_reset=auto_reset)
-        env.next_episode = num_envs + index
-        env.episode_stride = workers
+        env = WarehouseNavBatch(
+            config.replace(threads=1),
+            stop - start,
+            auto_reset=auto_reset,
+            first_auto_episode=num_envs + index,
+            auto_episode_stride=workers,
+        )
         views = _views(shm.buf, _layout(num_envs, env.robot.lidar_beams)[0])
         rows = slice(start, stop)
 
@@ -98,11 +108,18 @@ def _worker(
 
         conn.send(("ready", None))
         while True:
-            command = conn.recv()
+            command, *arguments = conn.recv()
             if command == "reset":
                 env.reset(np.arange(start, stop))
                 publish()
                 conn.send(("ok", None))
+            elif command == "reset_envs":
+                local_ids, episode_indices = arguments
+                env.reset_envs(local_ids, episode_indices)
+                publish()
+                conn.send(("ok", None))
+            elif command in ("state", "route_m", "physics_model", "physics_state"):
+                conn.send(("ok", getattr(env, command)(*arguments)))
             elif command == "step":
                 _, reward, terminated, truncated, info = env.step(views["actions"][rows].copy())
                 publish(reward, terminated, truncated)
@@ -131,10 +148,13 @@ class ParallelNavBatch(ActionSpace):
             raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
         self.config = config
         self.num_envs = num_envs
+        self.auto_reset = auto_reset
         self.robot = load_robot_spec()
+        self.near_miss_config = NearMissConfig.load(config.near_miss)
         self.control_period_s = 1.0 / config.control_hz
         workers = max(1, min(workers or os.cpu_count() or 1, num_envs))
         bounds = np.linspace(0, num_envs, workers + 1).round().astype(int)
+        self._bounds = bounds  # worker w serves environments bounds[w]..bounds[w + 1] - 1
         layout, size = _layout(num_envs, self.robot.lidar_beams)
         self._shm = shared_memory.SharedMemory(create=True, size=max(size, 1))
         self._views = _views(self._shm.buf, layout)
@@ -167,36 +187,80 @@ class ParallelNavBatch(ActionSpace):
             self.close()
             raise
 
-    # ----- the WarehouseNavBatch interface ---------------------------------------------------
-    @property
-    def scan_stack(self) -> np.ndarray:
-        """(N, 3, B) current scans, a live view (copy it to keep it)."""
-        return self._views["scan"]
-
-    @property
-    def proprio(self) -> np.ndarray:
-        """(N, 4) current proprioception, a live view."""
-        return self._views["proprio"]
-
-    def observation(self) -> dict[str, np.ndarray]:
+    # ----- the NavBatch interface ------------------------------------------------------------
+    def observation(self) -> Observation:
         """The current observation of every environment (copies)."""
         return {"scan": self._views["scan"].copy(), "proprio": self._views["proprio"].copy()}
 
-    def reset(self) -> dict[str, np.ndarray]:
-        """Start episodes 0..N-1 (environment i runs episode i)."""
+    def reset(self, episode_indices: np.ndarray | None = None) -> Observation:
+        """Start an episode in every environment (by default environment i runs episode i)."""
+        if episode_indices is not None:
+            self.reset_envs(np.arange(self.num_envs), episode_indices)
+            return self.observation()
         for conn in self._conns:
-            conn.send("reset")
+            conn.send(("reset",))
         self._gather()
         return self.observation()
 
-    def step(self, actions: np.ndarray):
+    def reset_envs(self, ids: np.ndarray, episode_indices: np.ndarray) -> None:
+        """Start episode ``episode_indices[k]`` in environment ``ids[k]``, in whichever workers hold them."""
+        ids = np.asarray(ids, dtype=np.int64)
+        episode_indices = np.asarray(episode_indices, dtype=np.int64)
+        worker_of = np.searchsorted(self._bounds, ids, side="right") - 1
+        asked = []
+        for w, conn in enumerate(self._conns):
+            mine = worker_of == w
+            if mine.any():
+                conn.send(("reset_envs", ids[mine] - self._bounds[w], episode_indices[mine]))
+                asked.append(conn)
+        self._gather(asked)
+
+    def state(self) -> NavState:
+        """A read-only snapshot of every environment now, gathered from the workers."""
+        for conn in self._conns:
+            conn.send(("state",))
+        parts: list[NavState] = self._gather()
+        merged = {}
+        for name, value in vars(parts[0]).items():
+            if name == "near_miss":
+                if value is None:
+                    merged[name] = None
+                else:
+                    merged[name] = NearMissState(
+                        **{k: np.concatenate([getattr(p.near_miss, k) for p in parts]) for k in vars(value)}
+                    )
+            else:
+                merged[name] = np.concatenate([getattr(p, name) for p in parts])
+        return NavState(**merged)
+
+    def _ask(self, command: str, env: int):
+        """One worker's answer to a question about global environment ``env``."""
+        if not 0 <= env < self.num_envs:
+            raise IndexError(f"environment {env} is not in 0..{self.num_envs - 1}")
+        w = int(np.searchsorted(self._bounds, env, side="right") - 1)
+        self._conns[w].send((command, int(env - self._bounds[w])))
+        return self._gather([self._conns[w]])[0]
+
+    def route_m(self, env: int) -> np.ndarray:
+        """(K, 2) polyline of environment ``env``'s global route (metres)."""
+        return self._ask("route_m", env)
+
+    def physics_model(self, env: int) -> mujoco.MjModel:
+        """A copy of environment ``env``'s MuJoCo model (pickled across from its worker)."""
+        return self._ask("physics_model", env)
+
+    def physics_state(self, env: int) -> np.ndarray:
+        """Environment ``env``'s full physics state (``mujoco.mjtState.mjSTATE_FULLPHYSICS``)."""
+        return self._ask("physics_state", env)
+
+    def step(self, actions: np.ndarray) -> StepResult:
         """Advance every environment one control period (see WarehouseNavBatch.step)."""
         actions = np.asarray(actions, dtype=np.float64)
         if actions.shape != (self.num_envs, 2):
             raise UserError(f"actions must have shape ({self.num_envs}, 2), got {actions.shape}")
         self._views["actions"][:] = actions
         for conn in self._conns:
-            conn.send("step")
+            conn.send(("step",))
         infos = self._gather()
         views = self._views
         return (
@@ -215,7 +279,7 @@ class ParallelNavBatch(ActionSpace):
         for conn, proc in zip(self._conns, self._procs, strict=False):
             try:
                 if proc.is_alive():
-                    conn.send("close")
+                    conn.send(("close",))
                     conn.recv()
             except (EOFError, OSError, BrokenPipeError):
                 pass
@@ -229,10 +293,10 @@ class ParallelNavBatch(ActionSpace):
         with contextlib.suppress(Exception):  # interpreter shutdown: nothing left to free safely
             self.close()
 
-    def _gather(self) -> list:
-        """Each worker's answer, in order; a worker's failure is raised here."""
+    def _gather(self, conns: list | None = None) -> list:
+        """Each asked worker's answer (all by default), in order; a worker's failure is raised here."""
         answers = []
-        for conn in self._conns:
+        for conn in self._conns if conns is None else conns:
             try:
                 status, payload = conn.recv()
             except EOFError:

@@ -15,7 +15,7 @@ import hashlib
 import json
 import multiprocessing as mp
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,9 +24,11 @@ import numpy as np
 from warehouse_mj import assets
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.env.interface import NavBatch, NavState
 from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.episode_set import EvalEpisode, episode_config, episode_set
 from warehouse_mj.evaluation.metrics import heading_oscillations
+from warehouse_mj.policies import Policy
 
 EPISODES_FILE = "episodes.jsonl"
 TASK_EPISODES = 50
@@ -83,7 +85,7 @@ def _round(values: np.ndarray) -> list:
 
 
 def run_task(task: Task) -> list[dict]:
-    """Run one task's episodes (in a worker process) and return their records."""
+    """Run one task's episodes (in a worker process) in a fresh batch and return their records."""
     from warehouse_mj.policies import load_policy
 
     spec = task.spec
@@ -92,8 +94,24 @@ def run_task(task: Task) -> list[dict]:
     config = episode_config(base, first, spec.seed)
     slots = min(spec.envs_per_worker, len(task.episodes))
     env = WarehouseNavBatch(config, num_envs=slots, auto_reset=False)
-    policy = load_policy(spec.policy, slots, env.robot, env.control_period_s)
-    queue = list(task.episodes)
+    try:
+        policy = load_policy(spec.policy, slots, env.robot, env.control_period_s)
+        return run_episodes(env, policy, spec, task.episodes)
+    finally:
+        env.close()
+
+
+def run_episodes(env: NavBatch, policy: Policy, spec: EvalSpec, episodes: Sequence[EvalEpisode]) -> list[dict]:
+    """Run ``episodes`` in the slots of ``env`` (any NavBatch without auto-reset) and return their records.
+
+    A slot gets the next episode of the queue as soon as its episode ends. Everything is read
+    through the ``NavBatch`` interface: the observation for the policy, ``state()`` for the
+    trajectory, the step's episode summaries for the outcome.
+    """
+    if env.auto_reset:
+        raise ValueError("run_episodes needs a batch without auto-reset: it chooses each slot's next episode")
+    slots = env.num_envs
+    queue = list(episodes)
     running: list[EvalEpisode | None] = [None] * slots
     rows: list[list[list[float]]] = [[] for _ in range(slots)]
     records = []
@@ -101,21 +119,24 @@ def run_task(task: Task) -> list[dict]:
     def start(slot_ids: list[int]) -> None:
         chosen = [queue.pop(0) for _ in slot_ids]
         env.reset_envs(np.array(slot_ids), np.array([e.episode_index for e in chosen]))
+        state = env.state()
         for slot, episode in zip(slot_ids, chosen, strict=True):
             running[slot] = episode
-            rows[slot] = [_row(env, slot, 0.0)]
+            rows[slot] = [_row(state, slot, 0.0)]
         mask = np.zeros(slots, dtype=bool)
         mask[slot_ids] = True
         policy.reset(mask)
 
-    start(list(range(slots)))
+    start(list(range(min(slots, len(queue)))))
     obs = env.observation()
+    state = env.state()
     while any(r is not None for r in running):
-        actions = policy.act(obs)
+        actions = policy.act(obs, state)
         obs, *_, info = env.step(actions)
+        state = env.state()
         for slot in range(slots):
             if running[slot] is not None:
-                rows[slot].append(_row(env, slot, float(info["time_s"][slot])))
+                rows[slot].append(_row(state, slot, float(state.episode_time_s[slot])))
         finished = {e["env"]: e for e in info.get("episodes", ())}
         refill = []
         for slot, summary in finished.items():
@@ -129,20 +150,20 @@ def run_task(task: Task) -> list[dict]:
         if refill:
             start(refill)
             obs = env.observation()
-    env.close()
+            state = env.state()
     return records
 
 
-def _row(env: WarehouseNavBatch, slot: int, t: float) -> list[float]:
-    """[t, x, y, yaw, v, w, clearance] of one environment now (odometry speeds, ground-truth clearance)."""
+def _row(state: NavState, slot: int, t: float) -> list[float]:
+    """[t, x, y, yaw, v, w, clearance] of one environment (odometry speeds, ground-truth clearance)."""
     return [
         t,
-        env.xy[slot, 0],
-        env.xy[slot, 1],
-        env.yaw[slot],
-        env.speed[slot],
-        env.yaw_rate[slot],
-        min(env.clearance_m[slot], 99.0),
+        state.xy_m[slot, 0],
+        state.xy_m[slot, 1],
+        state.yaw_rad[slot],
+        state.speed_mps[slot],
+        state.yaw_rate_radps[slot],
+        min(state.clearance_m[slot], 99.0),
     ]
 
 

@@ -45,6 +45,7 @@ from dataclasses import dataclass, fields
 import cv2
 import numpy as np
 
+from warehouse_mj.env.interface import NavState
 from warehouse_mj.robot import RobotSpec
 
 # OpenCV's remap handles images and maps of fewer than SHRT_MAX rows and columns.
@@ -261,8 +262,8 @@ class DWAPolicy:
         self.prev_command[done] = 0.0
         self.has_prev[done] = False
 
-    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
-        """(N, 2) commands [v (m/s), w (rad/s)] from {"scan": (N, 3, B), "proprio": (N, 4)}."""
+    def act(self, obs: dict[str, np.ndarray], state: NavState | None = None) -> np.ndarray:
+        """(N, 2) commands [v (m/s), w (rad/s)] from {"scan": (N, 3, B), "proprio": (N, 4)}; ``state`` is unused."""
         scan = np.asarray(obs["scan"])
         proprio = np.asarray(obs["proprio"], dtype=np.float64)
         n = self.num_envs

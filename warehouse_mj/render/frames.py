@@ -128,13 +128,13 @@ class FrameRenderer:
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self.camera.fixedcamid = camera_id
 
-    def sync(self, batch, sim: int = 0) -> None:
-        """Take simulation ``sim``'s state from the batch and compute what rendering reads.
+    def sync(self, physics_state: np.ndarray) -> None:
+        """Take a full physics state (``NavBatch.physics_state``) and compute what rendering reads.
 
-        A non-persistent batch keeps only the state; positions, orientations and the cameras and
-        lights follow from mj_kinematics, mj_comPos and mj_camlight (no collisions, no sensors).
+        Positions, orientations and the cameras and lights follow from mj_kinematics, mj_comPos
+        and mj_camlight (no collisions, no sensors).
         """
-        batch.get_data(sim, self.data)
+        mujoco.mj_setState(self.model, self.data, physics_state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         mujoco.mj_kinematics(self.model, self.data)
         mujoco.mj_comPos(self.model, self.data)
         mujoco.mj_camlight(self.model, self.data)

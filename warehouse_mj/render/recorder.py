@@ -24,6 +24,7 @@ import numpy as np
 
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
+from warehouse_mj.env.interface import NavBatch, NavState
 from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.episode_set import EvalEpisode, episode_config, episode_set
 from warehouse_mj.nearmiss import minimum_safe_distance_m
@@ -66,11 +67,15 @@ def frames_for_seconds(seconds: float, control_hz: float) -> int:
 
 
 class EpisodeRecorder:
-    """Steps a policy through the environment's current episode and renders each state."""
+    """Steps a policy through the environment's current episode and renders each state.
+
+    Reads the environment through the ``NavBatch`` interface alone (any batch of one environment
+    without auto-reset): its state record, route, and the physics model and state of env 0.
+    """
 
     def __init__(
         self,
-        env: WarehouseNavBatch,
+        env: NavBatch,
         policy: Policy,
         settings: RenderSettings,
         title: str = "",
@@ -78,26 +83,23 @@ class EpisodeRecorder:
     ) -> None:
         if env.num_envs != 1 or env.auto_reset:
             raise ValueError("EpisodeRecorder needs one environment without auto-reset")
-        plan = env.plans[0]
-        if plan is None:
-            raise ValueError("reset the environment before recording")
         self.env = env
         self.policy = policy
         self.title = title
-        world = env.worlds[0]
-        self._batch = world.batch
+        route = env.route_m(0)  # raises unless the environment was reset
+        self.state: NavState = env.state()
         cfg = env.near_miss_config
         self.event_clearance_m = cfg.event_clearance_m
         self.overlays = SceneOverlays(
             env.robot,
-            plan.route.points_m,
-            (plan.goal.x_m, plan.goal.y_m),
+            route,
+            tuple(self.state.goal_xy_m[0]),
             env.config.goal_tolerance_m,
             ray_stride=ray_stride,
             near_miss_radius_m=cfg.event_clearance_m,
         )
-        # get_model after the reset: the copy carries this episode's debris sizes
-        self.renderer = FrameRenderer(world.batch.get_model(0), settings, extra_geoms=self.overlays.max_geoms)
+        # the model after the reset: the copy carries this episode's debris sizes
+        self.renderer = FrameRenderer(env.physics_model(0), settings, extra_geoms=self.overlays.max_geoms)
         self.policy.reset(np.ones(1, dtype=bool))
         self.obs = env.observation()
         self._msd_m = float(minimum_safe_distance_m(0.0, 0.0, env.robot.max_decel_mps2, cfg))
@@ -118,13 +120,14 @@ class EpisodeRecorder:
         """One control step of the policy; True when the episode ended."""
         if self.done:
             return True
-        actions = np.asarray(self.policy.act(self.obs), dtype=np.float64).reshape(1, 2)
+        actions = np.asarray(self.policy.act(self.obs, self.state), dtype=np.float64).reshape(1, 2)
         self.obs, _, terminated, truncated, info = self.env.step(actions)
+        self.state = self.env.state()
         self.steps += 1
-        near = info["near_miss"]
-        self._msd_m = float(near["msd_m"][0])
-        self._in_danger = bool(near["in_danger"][0])
-        self._nearest = int(near["nearest_beam"][0])
+        near = self.state.near_miss
+        self._msd_m = float(near.msd_m[0])
+        self._in_danger = bool(near.in_danger[0])
+        self._nearest = int(near.nearest_beam[0])
         if terminated[0] or truncated[0]:
             self.done = True
             self.summary = info["episodes"][0]
@@ -132,37 +135,33 @@ class EpisodeRecorder:
 
     def overlay_state(self) -> OverlayState:
         """What the scene overlays show now."""
-        env = self.env
-        x, y = float(env.xy[0, 0]), float(env.xy[0, 1])
-        yaw = float(env.yaw[0])
-        distance, heading = float(env.proprio[0, 2]), float(env.proprio[0, 3])
-        subgoal = (x + distance * math.cos(yaw + heading), y + distance * math.sin(yaw + heading))
+        state = self.state
         return OverlayState(
-            xy=(x, y),
-            yaw_rad=yaw,
-            ranges_m=env.ranges_m[0],
+            xy=(float(state.xy_m[0, 0]), float(state.xy_m[0, 1])),
+            yaw_rad=float(state.yaw_rad[0]),
+            ranges_m=state.ranges_m[0],
             nearest_beam=self._nearest,
             msd_m=self._msd_m,
             in_danger=self._in_danger,
             near_miss=self.near_miss_on,
-            subgoal_xy=None if self.done else subgoal,
+            subgoal_xy=None if self.done else (float(state.subgoal_xy_m[0, 0]), float(state.subgoal_xy_m[0, 1])),
         )
 
     @property
     def near_miss_on(self) -> bool:
         """Ground-truth clearance in the near-miss zone (the event counter's zone, or under its threshold)."""
-        env = self.env
-        return bool(env.events.in_zone[0]) or float(env.clearance_m[0]) < self.event_clearance_m
+        state = self.state
+        return bool(state.in_near_miss_zone[0]) or float(state.clearance_m[0]) < self.event_clearance_m
 
     def hud_state(self) -> HudState:
         """What the HUD shows now."""
-        env = self.env
-        near_misses = int(self.summary["near_misses"]) if self.summary else int(env.events.counts[0])
+        state = self.state
+        near_misses = int(self.summary["near_misses"]) if self.summary else int(state.near_misses[0])
         return HudState(
-            time_s=float(env.stats.time_s[0]),
-            speed_mps=float(env.speed[0]),
-            yaw_rate_radps=float(env.yaw_rate[0]),
-            clearance_m=float(env.clearance_m[0]),
+            time_s=float(state.episode_time_s[0]),
+            speed_mps=float(state.speed_mps[0]),
+            yaw_rate_radps=float(state.yaw_rate_radps[0]),
+            clearance_m=float(state.clearance_m[0]),
             msd_m=self._msd_m,
             near_misses=near_misses,
             near_miss=self.near_miss_on,
@@ -173,7 +172,7 @@ class EpisodeRecorder:
     def frame(self, overlays: bool = True, hud: bool = True) -> np.ndarray:
         """(H, W, 3) uint8 RGB of the current state, with overlays and HUD unless turned off."""
         start = time.perf_counter()
-        self.renderer.sync(self._batch, 0)
+        self.renderer.sync(self.env.physics_state(0))
         decorate = None
         if overlays:
             state = self.overlay_state()
@@ -240,7 +239,7 @@ def record_episode(recorder: EpisodeRecorder, out: Path, max_frames: int | None 
             sheet.add(image)
         sheet_image = sheet.image()
     write_png_atomic(sheet_path, sheet_image)
-    env = recorder.env
+    state = recorder.state
     summary = recorder.summary
     return RenderResult(
         video=out,
@@ -250,9 +249,9 @@ def record_episode(recorder: EpisodeRecorder, out: Path, max_frames: int | None 
         height=settings.height,
         fps=fps,
         outcome=recorder.outcome,
-        episode_time_s=float(summary["time_s"]) if summary else float(env.stats.time_s[0]),
-        near_misses=int(summary["near_misses"]) if summary else int(env.events.counts[0]),
-        min_clearance_m=float(summary["min_clearance_m"]) if summary else float(env.stats.min_clearance_m[0]),
+        episode_time_s=float(summary["time_s"]) if summary else float(state.episode_time_s[0]),
+        near_misses=int(summary["near_misses"]) if summary else int(state.near_misses[0]),
+        min_clearance_m=float(summary["min_clearance_m"]) if summary else float(state.min_clearance_m[0]),
         render_s=recorder.render_s,
         total_s=time.perf_counter() - start,
     )
