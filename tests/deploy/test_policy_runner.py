@@ -1,0 +1,252 @@
+"""The robot's runner: the scan stack, the environment's preprocessing, its inputs, and its identity with the env."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pytest
+
+from warehouse_mj.deploy import DeploySpec, LaserScan, OnnxGraph, OnnxPolicy, PolicyRunner
+from warehouse_mj.errors import UserError
+from warehouse_mj.observation import SCAN_STACK
+
+REPO = Path(__file__).parents[2]
+
+
+def readings(n: int, beams: int, seed: int) -> dict:
+    """Plausible sensor readings of n robots."""
+    rng = np.random.default_rng(seed)
+    return {
+        "ranges": rng.uniform(0.05, 14.0, size=(n, beams)).astype(np.float32),  # some beyond range, some too close
+        "speed_mps": rng.uniform(0.0, 1.5, size=n),
+        "yaw_rate_radps": rng.uniform(-2.0, 2.0, size=n),
+        "subgoal_distance_m": rng.uniform(0.0, 1.75, size=n),
+        "subgoal_heading_rad": rng.uniform(-math.pi, math.pi, size=n),
+    }
+
+
+def act(runner: PolicyRunner, r: dict, scan=None) -> np.ndarray:
+    return runner.act(
+        r["ranges"] if scan is None else scan,
+        speed_mps=r["speed_mps"],
+        yaw_rate_radps=r["yaw_rate_radps"],
+        subgoal_distance_m=r["subgoal_distance_m"],
+        subgoal_heading_rad=r["subgoal_heading_rad"],
+    )
+
+
+@pytest.fixture(scope="module")
+def beams(robot) -> int:
+    return robot.lidar_beams
+
+
+def test_the_stack_fills_on_the_first_scan_then_slides(exported, robot, beams):
+    runner = PolicyRunner.from_file(exported["onnx"], num_robots=3)
+    scans = [readings(3, beams, seed) for seed in range(4)]
+    scale = np.float32(1.0 / robot.lidar_range_max_m)
+    expected = [np.clip(s["ranges"], robot.lidar_range_min_m, robot.lidar_range_max_m) * scale for s in scans]
+    act(runner, scans[0])
+    stack = runner.last_observation["scan"]
+    assert stack.shape == (3, SCAN_STACK, beams) and stack.dtype == np.float32
+    for k in range(SCAN_STACK):
+        np.testing.assert_array_equal(stack[:, k], expected[0])
+    act(runner, scans[1])
+    np.testing.assert_array_equal(runner.last_observation["scan"][:, :2], np.stack([expected[0]] * 2, axis=1))
+    np.testing.assert_array_equal(runner.last_observation["scan"][:, 2], expected[1])
+    runner.reset(np.array([False, True, False]))
+    act(runner, scans[2])
+    stack = runner.last_observation["scan"]
+    np.testing.assert_array_equal(stack[[0, 2]], np.stack([expected[0], expected[1], expected[2]], axis=1)[[0, 2]])
+    np.testing.assert_array_equal(stack[1], np.stack([expected[2][1]] * SCAN_STACK))
+    runner.reset()
+    act(runner, scans[3])
+    np.testing.assert_array_equal(runner.last_observation["scan"], np.stack([expected[3]] * SCAN_STACK, axis=1))
+
+
+def test_proprio_is_odometry_over_the_limits_and_the_subgoal(exported, robot, beams):
+    runner = PolicyRunner.from_file(exported["onnx"], num_robots=2)
+    r = readings(2, beams, 0)
+    act(runner, r)
+    proprio = runner.last_observation["proprio"]
+    assert proprio.dtype == np.float32
+    speed_fraction = r["speed_mps"] / robot.max_linear_speed_mps
+    yaw_rate_fraction = r["yaw_rate_radps"] / robot.max_angular_speed_radps
+    np.testing.assert_array_equal(proprio[:, 0], speed_fraction.astype(np.float32))
+    np.testing.assert_array_equal(proprio[:, 1], yaw_rate_fraction.astype(np.float32))
+    np.testing.assert_array_equal(proprio[:, 2], r["subgoal_distance_m"].astype(np.float32))
+    np.testing.assert_array_equal(proprio[:, 3], r["subgoal_heading_rad"].astype(np.float32))
+    distance, heading = r["subgoal_distance_m"], r["subgoal_heading_rad"]
+    point = np.column_stack([distance * np.cos(heading), distance * np.sin(heading)])
+    runner.act(r["ranges"], speed_mps=r["speed_mps"], yaw_rate_radps=r["yaw_rate_radps"], subgoal_xy_m=point)
+    np.testing.assert_allclose(runner.last_observation["proprio"], proprio, atol=1e-6)
+    wrapped = {**r, "subgoal_heading_rad": r["subgoal_heading_rad"] + 2 * math.pi}
+    act(runner, wrapped)
+    np.testing.assert_allclose(runner.last_observation["proprio"], proprio, atol=1e-6)
+
+
+def test_a_laserscan_in_the_policys_layout_is_bit_identical_to_ranges(exported, robot, beams):
+    r = readings(2, beams, 1)
+    r["ranges"][:, ::17] = np.nan  # no return, as a driver reports it
+    r["ranges"][:, 5::23] = np.inf
+    direct, scanned, turned = (PolicyRunner.from_file(exported["onnx"], num_robots=2) for _ in range(3))
+    ros = LaserScan(r["ranges"], robot.lidar_angle_min_rad, robot.lidar_angle_increment_rad)
+    # The same readings from a driver whose first beam points backwards (-pi .. pi).
+    half = beams // 2
+    rolled = LaserScan(np.roll(r["ranges"], half, axis=1), -math.pi, robot.lidar_angle_increment_rad)
+    for _ in range(2):
+        a, b, c = act(direct, r), act(scanned, r, ros), act(turned, r, rolled)
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(a, c)
+        np.testing.assert_array_equal(direct.last_observation["scan"], turned.last_observation["scan"])
+    scan = direct.last_observation["scan"][:, -1]
+    assert np.all(scan[:, ::17] == 1.0) and np.all(scan[:, 5::23] == 1.0)  # no return reads range_max
+
+
+def test_commands_are_in_the_box_and_a_batch_is_its_robots(exported, beams):
+    spec = OnnxGraph(exported["onnx"]).spec
+    together = PolicyRunner.from_file(exported["onnx"], num_robots=5)
+    alone = [PolicyRunner.from_file(exported["onnx"]) for _ in range(5)]
+    for seed in range(3):
+        r = readings(5, beams, seed)
+        batch = act(together, r)
+        assert batch.shape == (5, 2) and batch.dtype == np.float64
+        assert np.all(batch >= spec.action_low) and np.all(batch <= spec.action_high)
+        for k, runner in enumerate(alone):
+            one = {key: value[k] for key, value in r.items()}  # (beams,) ranges and scalars for one robot
+            np.testing.assert_array_equal(act(runner, one)[0], batch[k])
+
+
+def test_bad_inputs_are_one_line_errors_and_change_nothing(exported, beams):
+    runner = PolicyRunner.from_file(exported["onnx"], num_robots=2)
+    r = readings(2, beams, 0)
+    first = act(runner, r)
+    cases = [
+        ({**r, "ranges": r["ranges"][:, ::2]}, "pass a LaserScan"),
+        ({**r, "ranges": r["ranges"][:1]}, "scans of 1 robots"),
+        ({**r, "speed_mps": np.array([0.1, np.nan])}, "speed_mps is not finite"),
+        ({**r, "yaw_rate_radps": np.zeros(3)}, "yaw_rate_radps must be"),
+        ({**r, "subgoal_heading_rad": None}, "either as subgoal_distance_m"),
+    ]
+    for bad, match in cases:
+        with pytest.raises(UserError, match=match) as info:
+            act(runner, bad)
+        assert "\n" not in str(info.value)
+    with pytest.raises(UserError, match="either"):
+        runner.act(r["ranges"], speed_mps=0.0, yaw_rate_radps=0.0)
+    with pytest.raises(UserError, match="subgoal_xy_m must have shape"):
+        runner.act(r["ranges"], speed_mps=0.0, yaw_rate_radps=0.0, subgoal_xy_m=np.zeros(3))
+    with pytest.raises(UserError, match="reset mask"):
+        runner.reset(np.ones(3, dtype=bool))
+    with pytest.raises(UserError, match="num_robots"):
+        PolicyRunner.from_file(exported["onnx"], num_robots=0)
+    # none of the refused calls moved the stack: the same readings give the same second step
+    fresh = PolicyRunner.from_file(exported["onnx"], num_robots=2)
+    act(fresh, r)
+    np.testing.assert_array_equal(act(runner, r), act(fresh, r))
+    assert first.shape == (2, 2)
+
+
+def test_an_export_for_another_lidar_is_refused(exported, tmp_path):
+    model = onnx.load(str(exported["onnx"]))
+    info = json.loads(model.metadata_props[0].value)
+    info["deploy"]["scan"]["beams"] = 180
+    model.metadata_props[0].value = json.dumps(info)
+    path = tmp_path / "other_lidar.onnx"
+    path.write_bytes(model.SerializeToString())
+    with pytest.raises(UserError, match="the runner feeds") as err:
+        PolicyRunner.from_file(path)
+    assert "\n" not in str(err.value)
+
+
+def test_exports_without_the_deploy_block_read_the_robots_mjcf(pre_deploy_export, robot):
+    assert OnnxGraph(pre_deploy_export).spec == DeploySpec.from_robot(robot)
+
+
+def test_the_evaluation_runs_the_runner_bit_identically_to_the_environments_observation(exported):
+    """A real rollout with episode ends and forced restarts: runner path == env observation into the graph."""
+    from warehouse_mj.env.batched import WarehouseNavBatch
+    from warehouse_mj.env.config import EnvConfig
+
+    # Short timeouts (1 s + route / 30 m/s, 1.3-2 s) so that episodes end and restart within the rollout;
+    # sim2real randomization: lidar noise and dropout (no-return beams) in the scans.
+    config = EnvConfig(
+        layout_preset="small", density="medium", randomization="sim2real", timeout_base_s=1.0,
+        timeout_speed_fraction=20.0, threads=1,
+    )  # fmt: skip
+    num_envs = 4
+    env = WarehouseNavBatch(config, num_envs=num_envs)
+    policy = OnnxPolicy(exported["onnx"], num_envs)
+    graph = OnnxGraph(exported["onnx"])
+    obs = env.reset()
+    policy.reset(np.ones(num_envs, dtype=bool))
+    restarts = 0
+    no_returns = 0
+    commands = []
+    for step in range(50):
+        state = env.state()
+        actions = policy.act(obs, state)
+        np.testing.assert_array_equal(policy.runner.last_observation["scan"], obs["scan"])
+        np.testing.assert_array_equal(policy.runner.last_observation["proprio"], obs["proprio"])
+        np.testing.assert_array_equal(actions, graph.run(obs))
+        commands.append(actions)
+        no_returns += int((state.ranges_m <= 0).sum())
+        obs, _, terminated, truncated, _ = env.step(actions)
+        done = terminated | truncated
+        restarts += int(done.sum())
+        policy.reset(done)
+        if step in (7, 21):  # a caller's own restart, mid-episode
+            forced = np.array([1, 3]) if step == 7 else np.array([0])
+            env.reset_envs(forced, 1000 + step + forced)
+            mask = np.zeros(num_envs, dtype=bool)
+            mask[forced] = True
+            policy.reset(mask)
+            obs = env.observation()
+            restarts += len(forced)
+    env.close()
+    assert restarts >= 2 * num_envs and no_returns > 0
+    assert np.all(np.ptp(np.concatenate(commands), axis=0) > 0.5)  # the policy does not send one command
+
+
+def test_the_deploy_side_needs_neither_torch_nor_mujoco(exported, pre_deploy_export, tmp_path, beams, without):
+    r = readings(2, beams, 5)
+    scan_angles = np.radians(-180.0 + 0.5 * np.arange(720))
+    ranges = np.repeat(r["ranges"], 2, axis=1)[:, (np.arange(720) + 360) % 720]  # 720 beams from -pi
+    np.save(tmp_path / "ranges.npy", ranges)
+    code = f"""
+import json, sys
+import numpy as np
+from warehouse_mj.deploy import LaserScan, PolicyRunner
+from warehouse_mj.errors import UserError
+runner = PolicyRunner.from_file({str(exported["onnx"])!r}, num_robots=2)
+scan = LaserScan(np.load({str(tmp_path / "ranges.npy")!r}), {float(scan_angles[0])!r}, {math.radians(0.5)!r})
+actions = runner.act(scan, speed_mps={r["speed_mps"].tolist()!r}, yaw_rate_radps={r["yaw_rate_radps"].tolist()!r},
+                     subgoal_distance_m={r["subgoal_distance_m"].tolist()!r},
+                     subgoal_heading_rad={r["subgoal_heading_rad"].tolist()!r})
+try:
+    PolicyRunner.from_file({str(pre_deploy_export)!r})
+    refusal = None
+except UserError as exc:
+    refusal = str(exc)
+loaded = sorted(m for m in ("torch", "mujoco", "warehouse_mj_train") if m in sys.modules)
+try:
+    import torch
+    torch_works = True
+except ImportError:
+    torch_works = False
+print(json.dumps({{"actions": actions.tolist(), "refusal": refusal, "loaded": loaded, "torch_works": torch_works}}))
+"""
+    env = without("torch", "mujoco", "warehouse_mj_train")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=REPO)
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    assert out["loaded"] == [] and not out["torch_works"]
+    here = PolicyRunner.from_file(exported["onnx"], num_robots=2)
+    np.testing.assert_array_equal(np.array(out["actions"]), act(here, r))
+    assert "predates the deploy metadata" in out["refusal"] and "re-export" in out["refusal"]
+    assert "\n" not in out["refusal"]
