@@ -300,7 +300,7 @@ def test_checkpoints_written_before_the_rename_still_load(trained, tmp_path):
     path = tampered(trained, tmp_path, legacy)
     raw = torch.load(path, weights_only=True)["infos"]["warehouse_mj"]["actor_cfg"]
     assert raw["class_name"] == "training.models:ScanModel" and "range_max_m" not in raw
-    actor, meta = load_actor(path)
+    _, meta = load_actor(path)
     assert meta["actor_cfg"]["class_name"] == "warehouse_mj_train.models:ScanModel"
     obs = obs_np(8, trained["beams"])
     np.testing.assert_array_equal(TorchPolicy(path, 8).act(obs), TorchPolicy(trained["path"], 8).act(obs))

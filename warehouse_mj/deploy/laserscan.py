@@ -6,8 +6,9 @@ as a ROS ``sensor_msgs/LaserScan`` gives it, and ``ScanResampler`` maps it onto 
 
 1. Invalid readings mean "no return" (REP 117): NaN, +-inf, values <= 0 and values outside the
    message's own [range_min_m, range_max_m] become the policy's no-return value.
-2. Each policy beam takes the reading of the input beam nearest to it in angle (ties go to the
-   later input beam), as the simulator casts one ray per beam. No return stays no return.
+2. Each policy beam takes the reading of the input beam nearest to it in angle (ties, within
+   ``TIE_SLACK_BEAMS``, go to the later input beam), as the simulator casts one ray per beam. No
+   return stays no return.
 3. A policy beam with no input beam within half an input increment (plus a slack of
    ``COVERAGE_SLACK_BEAMS`` for float32 angles) is outside the scan's field of view: the scan is
    refused with a one-line UserError rather than guessed.
@@ -27,6 +28,7 @@ from warehouse_mj.deploy.spec import ScanDefinition
 from warehouse_mj.errors import UserError
 
 COVERAGE_SLACK_BEAMS = 1e-3  # in input beams: float32 angles of a LaserScan message are off by far less
+TIE_SLACK_BEAMS = 1e-6  # a target this close to halfway between two beams is a tie (float rounding decides nothing)
 
 
 @dataclass(frozen=True)
@@ -69,7 +71,7 @@ def nearest_beams(
     # The target in input-beam units, wrapped into [-0.5, per_turn - 0.5): beam k sits at k.
     position = (np.asarray(target_angles_rad, dtype=np.float64) - angle_min_rad) / angle_increment_rad
     position = np.mod(position + 0.5, per_turn) - 0.5
-    index = np.floor(position + 0.5).astype(np.int64)
+    index = np.floor(position + (0.5 + TIE_SLACK_BEAMS)).astype(np.int64)  # nearest; ties to the later beam
     past_last = index >= beams
     if np.any(past_last):
         reach = 0.5 + COVERAGE_SLACK_BEAMS
