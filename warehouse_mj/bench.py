@@ -28,8 +28,8 @@ import numpy as np
 
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.env.interface import NavBatch, Observation
 from warehouse_mj.env.parallel import ParallelNavBatch
+from warehouse_mj.interface import NavBatch, Observation
 from warehouse_mj.robot import RobotSpec
 
 

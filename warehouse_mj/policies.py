@@ -13,8 +13,8 @@ from typing import Protocol
 
 import numpy as np
 
-from warehouse_mj.env.interface import NavState
 from warehouse_mj.errors import UserError
+from warehouse_mj.interface import NavState
 from warehouse_mj.robot import RobotSpec
 
 

@@ -1,6 +1,6 @@
 """The navigation environment: the ``NavBatch`` interface, its batches, and Gymnasium and dm_env views.
 
-- ``interface``: ``NavBatch`` (what every consumer uses) and ``NavState`` (the read-only state record).
+- ``NavBatch`` and ``NavState`` (``warehouse_mj.interface``): what every consumer uses, re-exported here.
 - ``batched``: ``WarehouseNavBatch``, N environments in one process (MuJoCo's C threads).
 - ``parallel``: ``ParallelNavBatch``, the same interface over worker processes.
 - ``world``: ``PhysicsWorld``, one layout's physics (scene, MuJoCo batch, obstacles, latency buffers).
@@ -8,7 +8,7 @@
   and the substep obstacle poses.
 - ``gym_env`` (``WarehouseNav-v0``, registered by ``import warehouse_mj``) and ``dm_env_adapter``.
 
-Names are imported on first use, so that ``from warehouse_mj.env.interface import NavState`` (as
+Names are imported on first use, so that ``from warehouse_mj.interface import NavState`` (as
 the torch-free deploy side and the policies do) loads neither MuJoCo nor numba.
 """
 
@@ -23,16 +23,16 @@ _LAZY = {
     "EnvConfig": "warehouse_mj.env.config",
     "WarehouseNavBatch": "warehouse_mj.env.batched",
     "ParallelNavBatch": "warehouse_mj.env.parallel",
-    "NavBatch": "warehouse_mj.env.interface",
-    "NavState": "warehouse_mj.env.interface",
+    "NavBatch": "warehouse_mj.interface",
+    "NavState": "warehouse_mj.interface",
 }
 
 if TYPE_CHECKING:
     from warehouse_mj.env.batched import WarehouseNavBatch
     from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.env.gym_env import ENV_ID, WarehouseNavEnv
-    from warehouse_mj.env.interface import NavBatch, NavState
     from warehouse_mj.env.parallel import ParallelNavBatch
+    from warehouse_mj.interface import NavBatch, NavState
 
 
 def __getattr__(name: str) -> Any:

@@ -7,7 +7,7 @@ sensors are read as arrays, and the near-miss module, route follower, rewards an
 run vectorized over all N environments, and the environments that finished reset themselves
 (auto-reset). This module is the batch: observation, termination, statistics, summaries and
 auto-reset numbering; the physics is the worlds'. Consumers use it through the ``NavBatch``
-interface (``env/interface.py``); for several cores, ``env.parallel`` runs blocks of
+interface (``interface.py``); for several cores, ``env.parallel`` runs blocks of
 environments in worker processes behind the same interface.
 
 Fidelity is fixed: real wheel contacts, the model's 10 ms timestep, a full 360-beam scan every
@@ -22,12 +22,12 @@ import mujoco
 import numpy as np
 
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.env.interface import ActionSpace, NavState, Observation, StepResult
 from warehouse_mj.env.plans import EpisodePlan, episode_generators
 from warehouse_mj.env.rewards import RewardContext, compute_rewards
 from warehouse_mj.env.world import PhysicsWorld, load_layouts, route_mujoco_warnings
 from warehouse_mj.errors import UserError
 from warehouse_mj.geometry import wrap_angle, yaw_of
+from warehouse_mj.interface import ActionSpace, NavState, Observation, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonitor, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK, normalize_scan, write_proprio
 from warehouse_mj.obstacles import obstacle_counts

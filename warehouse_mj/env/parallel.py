@@ -7,7 +7,7 @@ single-threaded WarehouseNavBatch, so the Python of one block runs while another
 physics does: the Python leaves the critical path instead of adding to it. Actions and
 observations travel through shared memory; each step's small info dict through a pipe.
 
-It satisfies the ``NavBatch`` interface (``env/interface.py``) as WarehouseNavBatch does, so
+It satisfies the ``NavBatch`` interface (``interface.py``) as WarehouseNavBatch does, so
 evaluation, rendering and training take either. Episode k is the same episode whichever process
 runs it; auto-reset numbers a worker's episodes with the worker count as stride, so they never
 collide. The read side (``state``, ``route_m``, the physics of one environment) asks the workers
@@ -27,8 +27,8 @@ import numpy as np
 
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.env.interface import ActionSpace, NavState, Observation, StepResult
 from warehouse_mj.errors import UserError
+from warehouse_mj.interface import ActionSpace, NavState, Observation, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 from warehouse_mj.robot import load_robot_spec

@@ -24,10 +24,10 @@ import numpy as np
 from warehouse_mj import assets
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.env.interface import NavBatch, NavState
 from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.episode_set import EvalEpisode, episode_config, episode_set
 from warehouse_mj.evaluation.metrics import heading_oscillations
+from warehouse_mj.interface import NavBatch, NavState
 from warehouse_mj.policies import Policy
 
 EPISODES_FILE = "episodes.jsonl"

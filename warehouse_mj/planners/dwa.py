@@ -45,7 +45,7 @@ from dataclasses import dataclass, fields
 import cv2
 import numpy as np
 
-from warehouse_mj.env.interface import NavState
+from warehouse_mj.interface import NavState
 from warehouse_mj.robot import RobotSpec
 
 # OpenCV's remap handles images and maps of fewer than SHRT_MAX rows and columns.

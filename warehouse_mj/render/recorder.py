@@ -24,9 +24,9 @@ import numpy as np
 
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.env.interface import NavBatch, NavState
 from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.episode_set import EvalEpisode, episode_config, episode_set
+from warehouse_mj.interface import NavBatch, NavState
 from warehouse_mj.nearmiss import minimum_safe_distance_m
 from warehouse_mj.policies import Policy
 from warehouse_mj.render.frames import FrameRenderer, RenderSettings
