@@ -56,6 +56,7 @@ class NavState:
     near_misses: np.ndarray  # (N,) int: near-miss events of the episode so far
     min_clearance_m: np.ndarray  # (N,) least ground-truth clearance of the episode so far
     episode_time_s: np.ndarray  # (N,) time since the episode started
+    episode_timeout_s: np.ndarray  # (N,) the episode is truncated when its time reaches this
     episode_index: np.ndarray  # (N,) int: the episode each environment runs
 
     def __post_init__(self) -> None:

@@ -378,6 +378,7 @@ class WarehouseNavBatch(ActionSpace):
             near_misses=self.events.counts.copy(),
             min_clearance_m=self.stats.min_clearance_m.copy(),
             episode_time_s=self.stats.time_s.copy(),
+            episode_timeout_s=self.timeout_s.copy(),
             episode_index=self.episode_index.copy(),
         )
 
