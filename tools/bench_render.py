@@ -29,8 +29,8 @@ import numpy as np
 
 # the package import sets MUJOCO_GL (osmesa without an NVIDIA GPU) before mujoco is imported
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.render.recorder import EpisodeRecorder, eval_episode_env, record_episode
 from warehouse_mj.render.frames import RenderSettings, gl_backend
+from warehouse_mj.render.recorder import EpisodeRecorder, eval_episode_env, record_episode
 
 
 class TurnInPlace:

@@ -17,13 +17,6 @@ from warehouse_mj.bench import pursuit_actions
 from warehouse_mj.env import EnvConfig
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.evaluation.episode_set import episode_set
-from warehouse_mj.render.recorder import (
-    EpisodeRecorder,
-    eval_episode_env,
-    frames_for_seconds,
-    record_episode,
-    sheet_path_for,
-)
 from warehouse_mj.render.frames import RenderSettings
 from warehouse_mj.render.gl import configure_gl, default_gl_backend
 from warehouse_mj.render.overlays import (
@@ -33,6 +26,13 @@ from warehouse_mj.render.overlays import (
     envelope_outline,
     range_colors,
     simplify_polyline,
+)
+from warehouse_mj.render.recorder import (
+    EpisodeRecorder,
+    eval_episode_env,
+    frames_for_seconds,
+    record_episode,
+    sheet_path_for,
 )
 from warehouse_mj.render.sheet import ContactSheet
 

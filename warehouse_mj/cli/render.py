@@ -131,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
     from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.errors import UserError
     from warehouse_mj.policies import load_policy
+    from warehouse_mj.render.frames import RenderSettings, default_multisamples, gl_backend
     from warehouse_mj.render.recorder import (
         EpisodeRecorder,
         eval_episode,
@@ -138,7 +139,6 @@ def run(args: argparse.Namespace) -> int:
         frames_for_seconds,
         record_episode,
     )
-    from warehouse_mj.render.frames import RenderSettings, default_multisamples, gl_backend
     from warehouse_mj.robot import load_robot_spec
 
     out: Path = args.out
