@@ -58,9 +58,10 @@ def test_user_file(tmp_path):
     ("text", "message"),
     [
         ("lidar_nosie_std_m: 0.1\n", "unknown randomization term 'lidar_nosie_std_m'"),
-        ("payload_kg: -5\n", "outside"),
-        ("mass_scale: 0\n", "outside"),
-        ("floor_friction_scale: [1.2, 0.8]\n", "low > high"),
+        ("payload_kg: -5\n", "payload_kg must be >= 0"),
+        ("mass_scale: 0\n", "mass_scale must be positive"),
+        ("wheel_radius_error: 0.7\n", "wheel_radius_error must be <= 0.5"),
+        ("floor_friction_scale: [1.2, 0.8]\n", "low <= high"),
         ("lidar_latency_ms: [1, 2, 3]\n", r"\[low, high\]"),
         ("lidar_latency_ms: fast\n", "finite number"),
         ("- a\n- b\n", "expected a mapping"),

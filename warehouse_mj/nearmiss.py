@@ -29,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.robot import RobotSpec
 from warehouse_mj.scan_tracking import FAR_M, footprint_clearance, track_nearest, valid_ranges
@@ -68,15 +69,8 @@ def _setting(help_text: str, *, positive: bool = False, default: float | None = 
 
 
 def _checked_value(name: str, value: object, positive: bool, source: str) -> float:
-    """Return ``value`` as a float, or raise a one-line UserError naming the key and the source."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise UserError(f"{source}: {name} must be a number, got {one_line(repr(value), 80)}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise UserError(f"{source}: {name} must be finite, got {value!r}")
-    if number < 0.0 or (positive and number == 0.0):
-        raise UserError(f"{source}: {name} must be {'positive' if positive else '>= 0'}, got {value!r}")
-    return number
+    """``value`` as a float, or a one-line UserError naming the key and the source."""
+    return validation.positive(value, name, source) if positive else validation.non_negative(value, name, source)
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,6 @@ old (MuJoCo's ``delay`` attribute).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,6 +24,7 @@ import numpy as np
 import yaml
 from numba import njit
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
 from warehouse_mj.rng import BatchRNG, noise_tables
 
@@ -55,17 +55,6 @@ TERMS: dict[str, Term] = {
 }
 
 
-def _check_value(term_name: str, value: float, source: str) -> float:
-    term = TERMS[term_name]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise UserError(f"{source}: {term_name} must be a finite number or [low, high], got {value!r}")
-    too_low = value <= term.low if term.open_low else value < term.low
-    if too_low or value > term.high:
-        bracket = "(" if term.open_low else "["
-        raise UserError(f"{source}: {term_name}={value!r} is outside {bracket}{term.low:g}, {term.high:g}]")
-    return float(value)
-
-
 @dataclass(frozen=True)
 class RandomizationPreset:
     """Ranges of every term; a term missing from the file keeps its nominal value."""
@@ -86,15 +75,12 @@ class RandomizationPreset:
         ranges = {}
         for term_name, term in TERMS.items():
             raw = values.get(term_name, term.nominal)
+            bounds = {"low": term.low, "high": term.high, "low_open": term.open_low}
             if isinstance(raw, list | tuple):
-                if len(raw) != 2:
-                    raise UserError(f"{source}: {term_name} range must be [low, high], got {raw!r}")
-                low, high = (_check_value(term_name, v, source) for v in raw)
-                if low > high:
-                    raise UserError(f"{source}: {term_name} range [{low:g}, {high:g}] has low > high")
+                ranges[term_name] = validation.number_pair(raw, term_name, source, **bounds)
             else:
-                low = high = _check_value(term_name, raw, source)
-            ranges[term_name] = (low, high)
+                value = validation.bounded(raw, term_name, source, **bounds)
+                ranges[term_name] = (value, value)
         return cls(name, ranges)
 
     @classmethod

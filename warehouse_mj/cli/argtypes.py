@@ -3,7 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import math
+
+from warehouse_mj import validation
+from warehouse_mj.errors import UserError
+
+
+def _checked(check, *args, **kwargs):
+    """A warehouse_mj.validation check whose UserError becomes argparse's (which names the option)."""
+    try:
+        return check(*args, **kwargs)
+    except UserError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def non_negative_int(text: str) -> int:
@@ -12,17 +22,16 @@ def non_negative_int(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"invalid non-negative integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
-    return value
+    return _checked(validation.count, value)
 
 
 def positive_int(text: str) -> int:
     """An integer >= 1."""
-    value = non_negative_int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid positive integer: {text!r}") from None
+    return _checked(validation.count, value, minimum=1)
 
 
 def positive_seconds(text: str) -> float:
@@ -31,9 +40,7 @@ def positive_seconds(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"invalid number of seconds: {text!r}") from None
-    if not math.isfinite(value) or value <= 0.0:
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
-    return value
+    return _checked(validation.positive, value)
 
 
 def choice_list(choices: tuple[str, ...]):

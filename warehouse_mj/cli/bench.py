@@ -7,7 +7,7 @@ import json
 import os
 from pathlib import Path
 
-from warehouse_mj.cli.argtypes import positive_int
+from warehouse_mj.cli.argtypes import non_negative_int, positive_int
 
 DENSITIES = ("none", "low", "medium", "high")
 
@@ -21,7 +21,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--preset", default="medium", help="layout preset (default: %(default)s)")
     parser.add_argument("--randomization", default="nominal", help="randomization preset or YAML file")
     parser.add_argument("--steps", type=positive_int, default=200, help="control steps per timing at 16+ envs")
-    parser.add_argument("--threads", type=int, default=0, help="MuJoCo threads of the reference (0: all CPUs)")
+    parser.add_argument(
+        "--threads", type=non_negative_int, default=0, help="MuJoCo threads of the reference (0: all CPUs)"
+    )
     parser.add_argument(
         "--processes",
         type=positive_int,
@@ -35,11 +37,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print its JSON."""
     from warehouse_mj.bench import run_bench
     from warehouse_mj.env.config import EnvConfig
-    from warehouse_mj.errors import UserError
     from warehouse_mj.fileio import write_text_atomic
 
-    if args.threads < 0:
-        raise UserError(f"--threads must be >= 0, got {args.threads}")
     config = EnvConfig(
         layout_preset=args.preset, density=args.density, randomization=args.randomization, threads=args.threads
     )

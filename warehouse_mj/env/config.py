@@ -6,12 +6,12 @@ Every threshold the task uses lives here (or in the preset files it names), neve
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
 
 DEFAULT_REWARD_WEIGHTS = {
@@ -82,36 +82,22 @@ class EnvConfig:
         return config
 
     def validate(self, source: str = "config") -> None:
-        """One-line UserError unless every option is usable."""
-
-        def number(name: str, positive: bool = True, allow_zero: bool = False) -> None:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-                raise UserError(f"{source}: {name} must be a finite number, got {value!r}")
-            if positive and (value < 0 or (value == 0 and not allow_zero)):
-                raise UserError(f"{source}: {name} must be {'>= 0' if allow_zero else 'positive'}, got {value!r}")
-
+        """One-line UserError unless every option is usable (rules: ``warehouse_mj.validation``)."""
         for name in ("control_hz", "min_route_m", "goal_tolerance_m", "timeout_speed_fraction", "lookahead_m"):
-            number(name)
+            validation.positive(getattr(self, name), name, source)
         for name in ("timeout_base_s", "spawn_keepout_m", "near_miss_reward_weight"):
-            number(name, allow_zero=True)
-        if not self.layout_seeds or not all(
-            isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in self.layout_seeds
-        ):
+            validation.non_negative(getattr(self, name), name, source)
+        if not self.layout_seeds or not all(validation.is_count(s) for s in self.layout_seeds):
             raise UserError(
                 f"{source}: layout_seeds must be non-empty non-negative integers, got {self.layout_seeds!r}"
             )
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
-            raise UserError(f"{source}: seed must be a non-negative integer, got {self.seed!r}")
+        validation.count(self.seed, "seed", source)
         for name in ("people", "agvs", "debris"):
-            value = getattr(self, name)
-            if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < 0):
-                raise UserError(f"{source}: {name} must be a non-negative integer, got {value!r}")
-        if not isinstance(self.threads, int) or self.threads < 0:
-            raise UserError(f"{source}: threads must be a non-negative integer, got {self.threads!r}")
+            if getattr(self, name) is not None:
+                validation.count(getattr(self, name), name, source)
+        validation.count(self.threads, "threads", source)
         unknown = sorted(set(self.reward_weights) - set(DEFAULT_REWARD_WEIGHTS))
         if unknown:
             raise UserError(f"{source}: unknown reward term {unknown[0]!r}; terms: {', '.join(DEFAULT_REWARD_WEIGHTS)}")
         for name, weight in self.reward_weights.items():
-            if isinstance(weight, bool) or not isinstance(weight, int | float) or not math.isfinite(weight):
-                raise UserError(f"{source}: reward weight {name} must be a finite number, got {weight!r}")
+            validation.finite_number(weight, f"reward weight {name}", source)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from warehouse_mj import validation
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
 
@@ -36,8 +37,7 @@ class EvalEpisode:
 
 def eval_layout_seeds(seed: int, layouts: int = LAYOUTS_PER_SET) -> list[int]:
     """The evaluation layouts of an evaluation seed (disjoint from training seeds)."""
-    if not isinstance(seed, int) or seed < 0:
-        raise UserError(f"--seed must be a non-negative integer, got {seed!r}")
+    validation.count(seed, "--seed")
     return [EVAL_LAYOUT_SEED_BASE + seed * LAYOUTS_PER_SET + k for k in range(layouts)]
 
 
@@ -45,8 +45,7 @@ def episode_set(seed: int, density: str, episodes: int, layouts: int = LAYOUTS_P
     """Episodes 0..episodes-1: episode k runs on layout k mod L as that layout's episode k // L."""
     if density not in DENSITIES:
         raise UserError(f"unknown density {density!r}; choose from {', '.join(DENSITIES)}")
-    if episodes < 1:
-        raise UserError(f"--episodes must be a positive integer, got {episodes}")
+    validation.count(episodes, "--episodes", minimum=1)
     seeds = eval_layout_seeds(seed, min(layouts, episodes))
     return [EvalEpisode(k, density, seeds[k % len(seeds)], k // len(seeds)) for k in range(episodes)]
 

@@ -16,9 +16,9 @@ with a cross-aisle at each end as well. Whatever floor is left over is spread by
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
 from warehouse_mj.robot import RobotSpec
 
@@ -112,20 +112,14 @@ class LayoutParams:
         """Raise LayoutError, with a one-line reason, unless this describes a valid warehouse."""
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            kind = int if f.type == "int" else float
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise LayoutError(f"{f.name} must be a number, got {value!r}")
-            if kind is int and value != int(value):
-                raise LayoutError(f"{f.name} must be a whole number, got {value!r}")
-            if not math.isfinite(value):
-                raise LayoutError(f"{f.name} must be finite, got {value!r}")
             low, high = f.metadata["min"], f.metadata["max"]
             strictly_positive = isinstance(low, float) and low == 0.0
-            if low is not None and (value <= low if strictly_positive else value < low):
-                bound = "positive" if strictly_positive else f">= {low}"
-                raise LayoutError(f"{f.name} must be {bound}, got {value!r}")
-            if high is not None and value > high:
-                raise LayoutError(f"{f.name} must be <= {high}, got {value!r}")
+            try:
+                validation.bounded(value, f.name, low=low, high=high, low_open=strictly_positive)
+            except UserError as exc:
+                raise LayoutError(str(exc)) from None
+            if f.type == "int" and value != int(value):
+                raise LayoutError(f"{f.name} must be a whole number, got {value!r}")
         for name in ("floor_length_m", "floor_width_m"):
             if getattr(self, name) > MAX_FLOOR_SIDE_M:
                 raise LayoutError(f"{name} must be <= {MAX_FLOOR_SIDE_M:g} m, got {getattr(self, name)!r}")

@@ -51,9 +51,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.spatial import cKDTree
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
 from warehouse_mj.geometry import line_parameters
-from warehouse_mj.obstacles.density import check_count, check_positive, check_range, is_count
 from warehouse_mj.obstacles.traffic import track_poses, traffic_step
 from warehouse_mj.rng import BatchRNG
 
@@ -88,10 +88,10 @@ class AGVConfig:
         """Raise UserError, with a one-line reason, unless every field is usable."""
         owner = "AGVConfig"
         for name in ("length_m", "width_m", "height_m", "accel_mps2", "decel_mps2", "sample_spacing_m"):
-            check_positive(owner, name, getattr(self, name))
+            validation.positive(getattr(self, name), name, owner)
         for name in ("corner_radius_m", "min_gap_m", "crossing_margin_m", "request_margin_m", "stop_margin_m"):
-            check_positive(owner, name, getattr(self, name), allow_zero=True)
-        check_range(owner, "speed_range_mps", self.speed_range_mps)
+            validation.non_negative(getattr(self, name), name, owner)
+        validation.number_pair(self.speed_range_mps, "speed_range_mps", owner, low=0.0, low_open=True)
         if self.width_m > self.length_m:
             raise UserError(f"AGVConfig.width_m ({self.width_m:g}) must not exceed length_m ({self.length_m:g})")
 
@@ -309,14 +309,14 @@ class AGVSim:
     ) -> None:
         cfg = cfg or AGVConfig()
         cfg.validate()
-        check_positive("AGVSim", "dt_s", dt_s)
-        check_count("num_envs", num_envs, 1)
+        validation.positive(dt_s, "dt_s", "AGVSim")
+        validation.count(num_envs, "num_envs", minimum=1)
         counts = tuple(agvs_per_track)
         if len(counts) != len(layout.tracks):
             raise UserError(
                 f"agvs_per_track has {len(counts)} entries, layout {layout.name} has {len(layout.tracks)} tracks"
             )
-        if not all(is_count(c) for c in counts):
+        if not all(validation.is_count(c) for c in counts):
             raise UserError(f"agvs_per_track must hold non-negative integers, got {counts!r}")
         self.layout = layout
         self.cfg = cfg

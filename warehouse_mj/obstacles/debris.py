@@ -32,9 +32,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
 from warehouse_mj.geometry import line_parameters
-from warehouse_mj.obstacles.density import check_count, check_positive, check_range
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
     from warehouse_mj.layout.grid import OccupancyGrid
@@ -63,10 +63,10 @@ class DebrisConfig:
     def validate(self, robot: RobotSpec | None = None) -> None:
         """Raise UserError, with a one-line reason, unless every field is usable."""
         owner = "DebrisConfig"
-        check_range(owner, "edge_range_m", self.edge_range_m)
-        check_range(owner, "height_range_m", self.height_range_m)
+        validation.number_pair(self.edge_range_m, "edge_range_m", owner, low=0.0, low_open=True)
+        validation.number_pair(self.height_range_m, "height_range_m", owner, low=0.0, low_open=True)
         for name in ("yaw_jitter_rad", "side_gap_m", "side_clearance_m", "pose_margin_m"):
-            check_positive(owner, name, getattr(self, name), allow_zero=True)
+            validation.non_negative(getattr(self, name), name, owner)
         if robot is not None and self.height_range_m[0] <= robot.lidar_height_m:
             raise UserError(
                 f"DebrisConfig.height_range_m starts at {self.height_range_m[0]:g} m, not above the lidar "
@@ -172,7 +172,7 @@ def place_debris(
     """
     cfg = cfg or DebrisConfig()
     cfg.validate(robot)
-    check_count("debris count", count)
+    validation.count(count, "debris count")
     if count == 0:
         return Debris.empty()
     keepout = np.zeros((0, 2)) if keepout_xy is None else np.asarray(keepout_xy, dtype=np.float64).reshape(-1, 2)

@@ -18,7 +18,6 @@ tracks. Counts per 100 m^2 of free floor (``Layout.free_floor_area_m2``):
 Every count is rounded to the nearest integer (halves up). The values are placeholders to be
 calibrated against a baseline planner; keep them in this one table.
 
-The module also holds the small validation helpers the obstacle configs share.
 """
 
 from __future__ import annotations
@@ -27,8 +26,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
-
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
@@ -75,11 +73,7 @@ def _nearest_int(value: float) -> int:
 
 def _count(name: str, value: int | None) -> int | None:
     """Check an explicit count: None (use the density) or a non-negative integer."""
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise UserError(f"{name} must be a non-negative integer, got {value!r}")
-    return int(value)
+    return None if value is None else validation.count(value, name)
 
 
 def obstacle_counts(
@@ -112,35 +106,4 @@ def obstacle_counts(
     return ObstacleCounts(people=people, agvs_per_track=tuple(per_track), debris=debris)
 
 
-# ----- validation helpers shared by the obstacle configs ---------------------------------------
-def check_positive(owner: str, name: str, value: float, allow_zero: bool = False) -> None:
-    """Raise UserError unless ``value`` is a finite number > 0 (>= 0 with allow_zero)."""
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or value < 0 or (value == 0 and not allow_zero):
-        bound = "non-negative" if allow_zero else "positive"
-        raise UserError(f"{owner}.{name} must be a {bound} number, got {value!r}")
-
-
-def is_count(value: object, minimum: int = 0) -> bool:
-    """True for an integer (Python or numpy, not bool) of at least ``minimum``."""
-    return isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= minimum
-
-
-def check_count(what: str, value: object, minimum: int = 0) -> None:
-    """Raise UserError unless ``value`` is an integer >= ``minimum`` (0: non-negative, 1: positive)."""
-    if not is_count(value, minimum):
-        bound = "non-negative" if minimum == 0 else "positive" if minimum == 1 else f">= {minimum}"
-        raise UserError(f"{what} must be a {bound} integer, got {value!r}")
-
-
-def check_range(owner: str, name: str, pair: tuple[float, float]) -> None:
-    """Raise UserError unless ``pair`` is (low, high) with 0 < low <= high."""
-    if not isinstance(pair, tuple | list) or len(pair) != 2:
-        raise UserError(f"{owner}.{name} must be a (low, high) pair, got {pair!r}")
-    for value in pair:
-        check_positive(owner, name, value)
-    if pair[0] > pair[1]:
-        raise UserError(f"{owner}.{name} must be ordered (low <= high), got {tuple(pair)!r}")
-
-
-__all__ = ["DENSITIES", "Density", "ObstacleCounts", "check_positive", "check_range", "obstacle_counts"]
+__all__ = ["DENSITIES", "Density", "ObstacleCounts", "obstacle_counts"]

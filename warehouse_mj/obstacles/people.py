@@ -36,8 +36,8 @@ from typing import TYPE_CHECKING
 import cv2
 import numpy as np
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
-from warehouse_mj.obstacles.density import check_count, check_positive, check_range
 from warehouse_mj.obstacles.walk import nearest_box, walk_step
 from warehouse_mj.rng import BatchRNG
 
@@ -71,11 +71,11 @@ class PeopleConfig:
         """Raise UserError, with a one-line reason, unless every field is usable."""
         owner = "PeopleConfig"
         for name in ("radius_m", "height_m", "max_turn_rate_radps", "lookahead_m"):
-            check_positive(owner, name, getattr(self, name))
+            validation.positive(getattr(self, name), name, owner)
         for name in ("pause_rate_per_s", "turn_noise_radps", "clearance_margin_m", "separation_m"):
-            check_positive(owner, name, getattr(self, name), allow_zero=True)
-        check_range(owner, "speed_range_mps", self.speed_range_mps)
-        check_range(owner, "pause_duration_s", self.pause_duration_s)
+            validation.non_negative(getattr(self, name), name, owner)
+        validation.number_pair(self.speed_range_mps, "speed_range_mps", owner, low=0.0, low_open=True)
+        validation.number_pair(self.pause_duration_s, "pause_duration_s", owner, low=0.0, low_open=True)
 
 
 def _signed_distance(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
@@ -103,9 +103,9 @@ class PeopleSim:
     ) -> None:
         cfg = cfg or PeopleConfig()
         cfg.validate()
-        check_positive("PeopleSim", "dt_s", dt_s)
-        check_count("num_envs", num_envs, 1)
-        check_count("num_people", num_people)
+        validation.positive(dt_s, "dt_s", "PeopleSim")
+        validation.count(num_envs, "num_envs", minimum=1)
+        validation.count(num_people, "num_people")
         self.layout = layout
         self.cfg = cfg
         self.dt_s = float(dt_s)
