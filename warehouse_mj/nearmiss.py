@@ -27,15 +27,14 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import yaml
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError, one_line
+from warehouse_mj.presets import NEAR_MISS, load_preset
 from warehouse_mj.robot import RobotSpec
 from warehouse_mj.scan_tracking import FAR_M, footprint_clearance, track_nearest, valid_ranges
 
-PRESET_DIR = Path(__file__).parent / "presets" / "nearmiss"
-PRESET_NAMES: tuple[str, ...] = tuple(sorted(path.stem for path in PRESET_DIR.glob("*.yaml")))
+PRESET_NAMES: tuple[str, ...] = NEAR_MISS.names()
 
 # A cluster is grown at most this many beams either side of the nearest beam: enough for a person
 # or a pallet at arm's length, and it bounds the work per step.
@@ -125,39 +124,15 @@ class NearMissConfig:
         return cls(**checked)
 
     @classmethod
-    def load(cls, name_or_path: str) -> NearMissConfig:
+    def load(cls, name_or_path: str | Path) -> NearMissConfig:
         """Load a preset by name (see PRESET_NAMES) or a user's YAML file by path.
 
-        A preset name wins over a file of the same name in the working folder; give ``./default``
-        (or any path with a folder or a .yaml suffix) to mean the file.
+        Resolution follows ``warehouse_mj.presets``: a preset name wins over a file of the same
+        name in the working folder; give ``./default`` (or any path with a folder or a .yaml
+        suffix) to mean the file.
         """
-        text = str(name_or_path)
-        if text in PRESET_NAMES:
-            path = PRESET_DIR / f"{text}.yaml"
-        else:
-            path = Path(text)
-            looks_like_path = path.suffix in (".yaml", ".yml") or "/" in text or "\\" in text or path.exists()
-            if not looks_like_path:
-                raise UserError(
-                    f"unknown near-miss preset {one_line(text, 80)!r}; "
-                    f"choose one of {', '.join(PRESET_NAMES)} or give a path to a YAML file"
-                )
-        try:
-            content = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise UserError(f"cannot read near-miss config {path}: {exc.strerror or exc}") from None
-        except UnicodeDecodeError:
-            raise UserError(f"near-miss config {path} is not UTF-8 text") from None
-        try:
-            data = yaml.safe_load(content)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            problem = getattr(exc, "problem", None) or type(exc).__name__
-            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-            raise UserError(f"near-miss config {path} is not valid YAML: {one_line(problem, 80)}{where}") from None
-        if data is None:
-            raise UserError(f"near-miss config {path} is empty")
-        return cls.from_dict(data, source=str(path))
+        preset = load_preset(NEAR_MISS, name_or_path)
+        return cls.from_dict(preset.values, source=preset.source)
 
 
 # ----- formulas ---------------------------------------------------------------------------------

@@ -21,14 +21,12 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-import yaml
 from numba import njit
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
+from warehouse_mj.presets import RANDOMIZATION, load_preset
 from warehouse_mj.rng import BatchRNG, noise_tables
-
-PRESETS_DIR = Path(__file__).resolve().parent / "presets" / "randomization"
 
 
 @dataclass(frozen=True)
@@ -85,21 +83,9 @@ class RandomizationPreset:
 
     @classmethod
     def load(cls, name_or_path: str | Path) -> RandomizationPreset:
-        """A preset by name (none, nominal, sim2real) or a path to a YAML file."""
-        text = str(name_or_path)
-        path = PRESETS_DIR / f"{text}.yaml"
-        if not path.is_file():
-            path = Path(text)
-            if not path.is_file():
-                raise UserError(f"no randomization preset or file {text!r}; presets: {', '.join(preset_names())}")
-        try:
-            values = yaml.safe_load(path.read_text())
-        except (OSError, UnicodeDecodeError) as exc:
-            raise UserError(f"cannot read randomization file {path}: {exc}") from None
-        except yaml.YAMLError as exc:
-            first = str(exc).strip().splitlines()[0]
-            raise UserError(f"{path} is not valid YAML: {first}") from None
-        return cls.from_dict(path.stem, values, str(path))
+        """A preset by name (see ``preset_names()``) or a path to a YAML file (rule: ``warehouse_mj.presets``)."""
+        preset = load_preset(RANDOMIZATION, name_or_path)
+        return cls.from_dict(preset.name, preset.values, preset.source)
 
     def maximum(self, term_name: str) -> float:
         """The largest value the preset can draw for a term (sizes latency buffers)."""
@@ -120,7 +106,7 @@ class RandomizationPreset:
 
 def preset_names() -> list[str]:
     """Names of the presets shipped with the package."""
-    return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
+    return list(RANDOMIZATION.names())
 
 
 # ----- physics terms: pure functions on per-environment model fields -------------------------

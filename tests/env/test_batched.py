@@ -194,7 +194,7 @@ def test_near_miss_penalty_and_events_come_from_the_module(small_config):
     ("changes", "message"),
     [
         ({"density": "rush_hour"}, "rush_hour"),
-        ({"randomization": "no_such_preset"}, "no randomization preset"),
+        ({"randomization": "no_such_preset"}, "unknown randomization preset"),
         ({"near_miss": "no_such_preset"}, "no_such_preset"),
         ({"layout_preset": "huge"}, "huge"),
     ],

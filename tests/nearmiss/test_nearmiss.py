@@ -481,7 +481,7 @@ def test_direct_construction_is_checked() -> None:
     ("content", "words"),
     [
         ("alpha: [1, 2\n", ["not valid YAML", "line"]),
-        ("", ["empty"]),
+        ("", ["missing keys"]),  # an empty file is an empty mapping (warehouse_mj.presets)
         ("- 1\n- 2\n", ["mapping"]),
         ("alpha: 1.0\nbeta_per_m: oops\nreaction_time_s: 0.3\nbuffer_m: 0.3\nttc_limit_s: 2\n", ["beta_per_m"]),
         ("alpha: .nan\nbeta_per_m: 3\nreaction_time_s: 0.3\nbuffer_m: 0.3\nttc_limit_s: 2\n", ["alpha", "finite"]),

@@ -9,10 +9,9 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
+from warehouse_mj.presets import ENVIRONMENT, load_preset
 
 DEFAULT_REWARD_WEIGHTS = {
     "progress": 1.0,  # per metre of route distance gained
@@ -65,15 +64,9 @@ class EnvConfig:
 
     @classmethod
     def load(cls, path: str | Path) -> EnvConfig:
-        """Read a YAML file of options."""
-        path = Path(path)
-        try:
-            values = yaml.safe_load(path.read_text()) or {}
-        except OSError as exc:
-            raise UserError(f"cannot read environment config {path}: {exc.strerror}") from None
-        except yaml.YAMLError as exc:
-            raise UserError(f"{path} is not valid YAML: {str(exc).splitlines()[0]}") from None
-        return cls.from_dict(values, str(path))
+        """Read a YAML file of options (read by ``warehouse_mj.presets``, like the preset files)."""
+        preset = load_preset(ENVIRONMENT, path)
+        return cls.from_dict(preset.values, preset.source)
 
     def replace(self, **changes) -> EnvConfig:
         """A validated copy with some options changed."""
