@@ -21,6 +21,30 @@ def test_help_lists_every_subcommand():
         assert name in result.stdout
 
 
+def test_help_loads_no_simulation_or_training_stack():
+    """--help builds every subcommand's options (densities, presets, layout fields) from light modules."""
+    code = (
+        "import sys; from warehouse_mj.cli import build_parser; build_parser(); "
+        "heavy = sorted({m.split('.')[0] for m in sys.modules} & {'mujoco', 'numba', 'torch'}); "
+        "assert not heavy, heavy"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_density_choices_are_the_density_table():
+    from warehouse_mj.cli import build_parser
+    from warehouse_mj.densities import DENSITIES, DENSITY_NAMES
+
+    assert DENSITY_NAMES == tuple(DENSITIES) == ("none", "low", "medium", "high")
+    parser = build_parser()
+    for command in (["bench"], ["render", "--policy", "dwa", "--seed", "0", "--out", "v.mp4"]):
+        for name in DENSITY_NAMES:
+            assert parser.parse_args([*command, "--density", name]).density == name
+    args = parser.parse_args(["eval", "--policy", "dwa", "--out", "o", "--density", ",".join(DENSITY_NAMES)])
+    assert args.density == DENSITY_NAMES
+
+
 def test_layout_writes_three_files(tmp_path):
     result = run_cli("layout", "--seed", "7", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr

@@ -8,15 +8,14 @@ import os
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import non_negative_int, positive_int
-
-DENSITIES = ("none", "low", "medium", "high")
+from warehouse_mj.densities import DENSITY_NAMES
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``warehouse-mj bench``."""
     parser.add_argument("--envs", type=positive_int, default=64, help="largest batch size (default: %(default)s)")
     parser.add_argument(
-        "--density", choices=DENSITIES, default="medium", help="obstacle density (default: %(default)s)"
+        "--density", choices=DENSITY_NAMES, default="medium", help="obstacle density (default: %(default)s)"
     )
     parser.add_argument("--preset", default="medium", help="layout preset (default: %(default)s)")
     parser.add_argument("--randomization", default="nominal", help="randomization preset or YAML file")

@@ -7,8 +7,7 @@ import os
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import choice_list, non_negative_int, positive_int
-
-DENSITY_CHOICES = ("none", "low", "medium", "high")
+from warehouse_mj.densities import DENSITY_NAMES
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,7 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--density",
-        type=choice_list(DENSITY_CHOICES),
+        type=choice_list(DENSITY_NAMES),
         default=("low", "medium", "high"),
         help="comma list of densities (default: low,medium,high)",
     )

@@ -17,9 +17,9 @@ import tempfile
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import non_negative_int, positive_int, positive_seconds
+from warehouse_mj.densities import DENSITY_NAMES
 from warehouse_mj.layout.params import PRESETS
 
-DENSITIES = ("none", "low", "medium", "high")
 CAMERAS = ("follow", "top")
 _SIZE = re.compile(r"^\s*(\d{1,5})\s*[xX]\s*(\d{1,5})\s*$")
 # Kept in step with warehouse_mj.render.frames (not imported: --help must stay light).
@@ -57,7 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=non_negative_int, required=True, help="evaluation seed: the same episodes as `eval --seed`"
     )
-    parser.add_argument("--density", choices=DENSITIES, default="high", help="obstacle density (default: %(default)s)")
+    parser.add_argument(
+        "--density", choices=DENSITY_NAMES, default="high", help="obstacle density (default: %(default)s)"
+    )
     parser.add_argument(
         "--episode", type=non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
     )

@@ -28,7 +28,7 @@ class EnvConfig:
     layout_preset: str = "medium"
     layout_seeds: tuple[int, ...] = (0,)  # environment i drives layout_seeds[i % len(layout_seeds)]
     layout_dir: str | None = None  # or a folder/file written by `warehouse-mj layout` (one layout)
-    density: str = "medium"  # none, low, medium, high (warehouse_mj.obstacles.density)
+    density: str = "medium"  # a name of warehouse_mj.densities.DENSITY_NAMES
     people: int | None = None  # explicit counts override the density
     agvs: int | None = None
     debris: int | None = None

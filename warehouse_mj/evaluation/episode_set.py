@@ -12,12 +12,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from warehouse_mj import validation
+from warehouse_mj.densities import DENSITY_NAMES
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
 
 EVAL_LAYOUT_SEED_BASE = 1_000_000
 LAYOUTS_PER_SET = 10  # episodes cycle over this many layouts of the evaluation seed
-DENSITIES = ("none", "low", "medium", "high")
 
 
 @dataclass(frozen=True)
@@ -43,8 +43,8 @@ def eval_layout_seeds(seed: int, layouts: int = LAYOUTS_PER_SET) -> list[int]:
 
 def episode_set(seed: int, density: str, episodes: int, layouts: int = LAYOUTS_PER_SET) -> list[EvalEpisode]:
     """Episodes 0..episodes-1: episode k runs on layout k mod L as that layout's episode k // L."""
-    if density not in DENSITIES:
-        raise UserError(f"unknown density {density!r}; choose from {', '.join(DENSITIES)}")
+    if density not in DENSITY_NAMES:
+        raise UserError(f"unknown density {density!r}; choose from {', '.join(DENSITY_NAMES)}")
     validation.count(episodes, "--episodes", minimum=1)
     seeds = eval_layout_seeds(seed, min(layouts, episodes))
     return [EvalEpisode(k, density, seeds[k % len(seeds)], k // len(seeds)) for k in range(episodes)]

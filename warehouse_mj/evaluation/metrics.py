@@ -13,6 +13,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from warehouse_mj.densities import DENSITY_NAMES
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents
 
 Z_95 = 1.959963984540054
@@ -121,7 +122,7 @@ def summarize(records: Iterable[dict]) -> list[dict]:
     return rows
 
 
-_DENSITY_ORDER = {"none": 0, "low": 1, "medium": 2, "high": 3}
+_DENSITY_ORDER = {name: rank for rank, name in enumerate(DENSITY_NAMES)}
 
 
 def _row_order(item: tuple[tuple[str, str, str], list[dict]]) -> tuple:

@@ -17,10 +17,13 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
-from warehouse_mj.robot import RobotSpec
+
+if TYPE_CHECKING:  # a type only: importing the robot loads MuJoCo, which `warehouse-mj --help` must not
+    from warehouse_mj.robot import RobotSpec
 
 # Clearance on each side of the robot that an aisle must leave (the 2 x 0.2 m rule).
 AISLE_SIDE_CLEARANCE_M = 0.2

@@ -1,23 +1,8 @@
-"""Obstacle densities: one table that turns a density name into obstacle counts for a layout.
+"""Obstacle counts for a layout at a named density.
 
-Experiments vary the density systematically, so every count is derived from the layout and
-this table, never typed in by hand. People and debris scale with the layout, AGVs with its
-tracks. Counts per 100 m^2 of free floor (``Layout.free_floor_area_m2``):
-
-    ========  ========================  ==========================  =========================
-    density   people per 100 m^2        AGVs                        debris
-    ========  ========================  ==========================  =========================
-    none      0                         none                        none
-    low       0.5                       1 on the first track only   in 10 % of the aisles
-    medium    1.0                       1 per track                 in 20 % of the aisles
-    high      2.0 (a busy shift)        1 per track, +1 on the      in 34 % of the aisles
-                                        first track                 (about one in three)
-    ========  ========================  ==========================  =========================
-
-"Aisles" are the layout's narrow aisles (``Aisle.kind == "aisle"``), where debris is placed.
-Every count is rounded to the nearest integer (halves up). The values are placeholders to be
-calibrated against a baseline planner; keep them in this one table.
-
+The density table itself is ``warehouse_mj.densities`` (a module that imports nothing, for the
+command line); this module turns a row of it into counts for a layout, with explicit counts
+overriding the table. Every count is rounded to the nearest integer (halves up).
 """
 
 from __future__ import annotations
@@ -27,29 +12,11 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from warehouse_mj import validation
+from warehouse_mj.densities import DENSITIES, Density
 from warehouse_mj.errors import UserError
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
     from warehouse_mj.layout.types import Layout
-
-
-@dataclass(frozen=True)
-class Density:
-    """One row of the density table (see the module docstring)."""
-
-    name: str
-    people_per_100m2: float
-    agvs_per_track: int
-    extra_agvs_on_first_track: int
-    debris_aisle_fraction: float
-
-
-DENSITIES: dict[str, Density] = {
-    "none": Density("none", 0.0, 0, 0, 0.0),
-    "low": Density("low", 0.5, 0, 1, 0.10),
-    "medium": Density("medium", 1.0, 1, 0, 0.20),
-    "high": Density("high", 2.0, 1, 1, 0.34),
-}
 
 
 @dataclass(frozen=True)
