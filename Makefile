@@ -19,7 +19,7 @@ test: venv lint
 # The main job, end to end in about a minute: a warehouse, the DWA baseline evaluated on the
 # seeded episode set at two densities, and a video of one episode.
 demo: venv
-	$(BIN)/warehouse-mj layout --seed 7 --preset medium --out demo/layout
+	$(BIN)/warehouse-mj layout --seed 7 --layout medium --out demo/layout
 	rm -rf demo/eval  # a fresh table each time: --resume would refuse one made by an older version
 	$(BIN)/warehouse-mj eval --policy dwa --episodes 10 --density low,high --seed 0 --out demo/eval --no-progress
 	$(BIN)/warehouse-mj render --policy dwa --seed 0 --density high --episode 0 --seconds 20 --out demo/video/episode0.mp4

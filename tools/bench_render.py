@@ -56,14 +56,14 @@ def main() -> int:
     """Run the benchmark and print its JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="640x480", help="frame size WxH (default: %(default)s)")
-    parser.add_argument("--preset", default="medium", help="layout preset (default: %(default)s)")
+    parser.add_argument("--layout", default="medium", help="layout preset (default: %(default)s)")
     parser.add_argument("--rounds", type=int, default=5, help="alternating timing rounds (default: %(default)s)")
     parser.add_argument("--frames", type=int, default=20, help="frames per configuration and round")
     parser.add_argument("--video-frames", type=int, default=100, help="frames of the end-to-end video")
     args = parser.parse_args()
     width, height = _size(args.size)
 
-    env = eval_episode_env(0, "high", 0, EnvConfig(layout_preset=args.preset, threads=1))
+    env = eval_episode_env(0, "high", 0, EnvConfig(layout_preset=args.layout, threads=1))
     policy = TurnInPlace()
     configs: dict[str, tuple[EpisodeRecorder, bool]] = {}
     for camera in ("follow", "top"):
@@ -102,7 +102,7 @@ def main() -> int:
         camera, variant, shadows = key.split("/")
         table.setdefault(camera, {}).setdefault(variant, {})[shadows] = value
 
-    env = eval_episode_env(0, "high", 0, EnvConfig(layout_preset=args.preset, threads=1))
+    env = eval_episode_env(0, "high", 0, EnvConfig(layout_preset=args.layout, threads=1))
     recorder = EpisodeRecorder(env, TurnInPlace(), RenderSettings(width, height, "follow"))
     with tempfile.TemporaryDirectory() as folder:
         result = record_episode(recorder, Path(folder) / "bench.mp4", max_frames=args.video_frames)
@@ -115,7 +115,7 @@ def main() -> int:
         "end_to_end_render_share": round(result.render_s / result.total_s, 3),
         "settings": {
             "size": f"{width}x{height}",
-            "layout_preset": args.preset,
+            "layout_preset": args.layout,
             "rounds": args.rounds,
             "frames_per_round": args.frames,
             "statistic": "median over rounds",

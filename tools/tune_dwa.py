@@ -248,7 +248,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--top", type=int, default=6, help="confirm: how many of the --from files' best to re-run")
     parser.add_argument("--density", default="high")
     parser.add_argument("--randomization", default="nominal")
-    parser.add_argument("--preset", default="medium")
+    parser.add_argument("--layout", default="medium", help="layout preset (default: %(default)s)")
     parser.add_argument("--seeds", default=",".join(map(str, TRAINING_SEEDS)), help="training layout seeds")
     parser.add_argument(
         "--episodes", type=int, default=30, help="per layout: episodes 0..N-1, the same for every config"
@@ -272,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
         base = best_rows(sources, 1)[0]["settings"]
     if args.time:
         timing_config = EnvConfig(
-            layout_preset=args.preset, layout_seeds=seeds, density=args.density, randomization=args.randomization
+            layout_preset=args.layout, layout_seeds=seeds, density=args.density, randomization=args.randomization
         )
         print(json.dumps(time_act(timing_config.replace(threads=1), args.time, args.time_steps, base)))
         return 0
@@ -285,7 +285,7 @@ def main(argv: list[str] | None = None) -> int:
         "one": lambda: [base],
     }[args.grid]()
     env_config = EnvConfig(
-        layout_preset=args.preset,
+        layout_preset=args.layout,
         layout_seeds=seeds,
         density=args.density,
         randomization=args.randomization,

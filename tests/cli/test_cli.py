@@ -45,6 +45,35 @@ def test_density_choices_are_the_density_table():
     assert args.density == DENSITY_NAMES
 
 
+LAYOUT_COMMANDS = {
+    "layout": ["layout", "--seed", "1", "--out", "o"],
+    "eval": ["eval", "--policy", "dwa", "--out", "o"],
+    "render": ["render", "--policy", "dwa", "--seed", "0", "--out", "v.mp4"],
+    "bench": ["bench"],
+}
+
+
+@pytest.mark.parametrize("command", sorted(LAYOUT_COMMANDS))
+def test_layout_names_the_layout_preset_and_preset_is_a_deprecated_alias(command, capsys):
+    from warehouse_mj.cli import build_parser
+
+    args = LAYOUT_COMMANDS[command]
+    assert build_parser().parse_args(args).layout == "medium"
+    assert build_parser().parse_args([*args, "--layout", "small"]).layout == "small"
+    assert capsys.readouterr().err == ""
+    assert build_parser().parse_args([*args, "--preset", "small"]).layout == "small"
+    warning = capsys.readouterr().err
+    assert warning.count("\n") == 1
+    assert "--preset is deprecated" in warning and "use --layout" in warning
+
+
+def test_the_deprecated_preset_option_still_works_end_to_end(tmp_path):
+    result = run_cli("layout", "--seed", "2", "--preset", "small", "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.count("\n") == 1 and "warning: --preset is deprecated" in result.stderr
+    assert '"preset": "small"' in (tmp_path / "layout.json").read_text()
+
+
 def test_layout_writes_three_files(tmp_path):
     result = run_cli("layout", "--seed", "7", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
@@ -53,7 +82,7 @@ def test_layout_writes_three_files(tmp_path):
 
 
 def test_layout_options_override_the_preset(tmp_path):
-    result = run_cli("layout", "--seed", "2", "--preset", "small", "--aisle-width", "1.2", "--out", str(tmp_path))
+    result = run_cli("layout", "--seed", "2", "--layout", "small", "--aisle-width", "1.2", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     assert '"aisle_width_m": 1.2' in (tmp_path / "layout.json").read_text()
 
@@ -67,6 +96,7 @@ def test_layout_options_override_the_preset(tmp_path):
         ["layout", "--seed", "7", "--rack-length", "abc"],
         ["layout", "--seed", "-3"],
         ["layout", "--seed", "1.5"],
+        ["layout", "--seed", "7", "--layout", "gigantic"],
         ["layout", "--seed", "7", "--preset", "gigantic"],
         ["layout", "--seed", "7", "--floor-width", "nan"],
         ["layout", "--seed", "7", "--no-such-flag", "1"],
@@ -108,7 +138,7 @@ def test_bench_writes_its_json(tmp_path):
 
     out = tmp_path / "bench.json"
     result = run_cli(
-        "bench", "--envs", "2", "--steps", "3", "--preset", "small", "--density", "low", "--json", str(out)
+        "bench", "--envs", "2", "--steps", "3", "--layout", "small", "--density", "low", "--json", str(out)
     )
     assert result.returncode == 0, result.stderr
     doc = json.loads(out.read_text())

@@ -299,7 +299,7 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
     ],
 )
 def test_bad_arguments_give_one_line_exit_2_and_write_nothing(tmp_path, extra):
-    args = {"--policy": "dwa", "--seed": "0", "--preset": "small"}
+    args = {"--policy": "dwa", "--seed": "0", "--layout": "small"}
     out = tmp_path / "v.mp4"
     if extra[0] == "--out-name":
         out = tmp_path / extra[1]
@@ -345,7 +345,7 @@ def test_cli_renders_a_dwa_episode(tmp_path):
     pytest.importorskip("warehouse_mj.planners.dwa")
     out = tmp_path / "sub" / "dwa.mp4"
     result = run_cli(
-        "render", "--policy", "dwa", "--seed", "0", "--preset", "small", "--seconds", "0.5",
+        "render", "--policy", "dwa", "--seed", "0", "--layout", "small", "--seconds", "0.5",
         "--size", "320x240", "--camera", "top", "--out", str(out),
     )  # fmt: skip
     assert result.returncode == 0, result.stderr

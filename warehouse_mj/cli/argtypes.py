@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
@@ -53,3 +54,24 @@ def choice_list(choices: tuple[str, ...]):
         return names
 
     return parse
+
+
+class DeprecatedAlias(argparse.Action):
+    """An old spelling of an option that still works for one release, with a warning on stderr.
+
+    ``parser.add_argument("--preset", dest="layout", action=DeprecatedAlias, new="--layout")``:
+    the value lands where the new option's would, and one line tells the user what to type.
+    """
+
+    def __init__(self, option_strings: list[str], dest: str, new: str, **kwargs) -> None:
+        kwargs.setdefault("help", argparse.SUPPRESS)
+        kwargs.setdefault("default", argparse.SUPPRESS)  # the new option's default stands
+        super().__init__(option_strings, dest, **kwargs)
+        self.new = new
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        """Store the value under the new option's name and warn once per use."""
+        sys.stderr.write(
+            f"{parser.prog}: warning: {option_string} is deprecated and goes in the next release; use {self.new}\n"
+        )
+        setattr(namespace, self.dest, values)

@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import non_negative_int, positive_int
+from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
 
 
@@ -17,7 +18,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--density", choices=DENSITY_NAMES, default="medium", help="obstacle density (default: %(default)s)"
     )
-    parser.add_argument("--preset", default="medium", help="layout preset (default: %(default)s)")
+    add_layout_option(parser)
     parser.add_argument("--randomization", default="nominal", help="randomization preset or YAML file")
     parser.add_argument("--steps", type=positive_int, default=200, help="control steps per timing at 16+ envs")
     parser.add_argument(
@@ -39,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     from warehouse_mj.fileio import write_text_atomic
 
     config = EnvConfig(
-        layout_preset=args.preset, density=args.density, randomization=args.randomization, threads=args.threads
+        layout_preset=args.layout, density=args.density, randomization=args.randomization, threads=args.threads
     )
     config.validate("bench")
     counts = tuple(sorted({1, min(16, args.envs), args.envs}))

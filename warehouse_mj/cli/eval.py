@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import choice_list, non_negative_int, positive_int
+from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
 
 
@@ -36,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--workers", type=positive_int, default=os.cpu_count() or 1, help="worker processes (default: the CPU count)"
     )
     parser.add_argument("--envs-per-worker", type=positive_int, default=16, help="environments per worker batch")
-    parser.add_argument("--preset", default="medium", help="layout preset of the evaluation layouts")
+    add_layout_option(parser, "layout preset of the evaluation layouts")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
         densities=args.density,
         randomization=args.randomization,
         seed=args.seed,
-        layout_preset=args.preset,
+        layout_preset=args.layout,
         envs_per_worker=args.envs_per_worker,
     )
     import time
@@ -83,14 +84,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check_inputs(args: argparse.Namespace) -> None:
-    """Fail fast, in the parent, on a bad policy, preset or randomization file: nothing is written."""
+    """Fail fast, in the parent, on a bad policy or randomization preset: nothing is written."""
     from warehouse_mj.env.config import EnvConfig
-    from warehouse_mj.layout import preset
     from warehouse_mj.policies import load_policy
     from warehouse_mj.randomization import RandomizationPreset
     from warehouse_mj.robot import load_robot_spec
 
-    preset(args.preset)
     RandomizationPreset.load(args.randomization)
-    EnvConfig(layout_preset=args.preset, randomization=args.randomization).validate("eval")
+    EnvConfig(layout_preset=args.layout, randomization=args.randomization).validate("eval")
     load_policy(args.policy, 1, load_robot_spec(), 0.1)

@@ -7,6 +7,7 @@ import dataclasses
 import time
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import DeprecatedAlias
 from warehouse_mj.layout.params import DEFAULT_PRESET, PRESETS, LayoutParams
 
 _UNIT_SUFFIXES = ("_m",)
@@ -20,11 +21,21 @@ def flag_for(field_name: str) -> str:
     return "--" + field_name.replace("_", "-")
 
 
+def add_layout_option(parser: argparse.ArgumentParser, help_text: str = "layout preset") -> None:
+    """--layout NAME, the layout preset (args.layout), with --preset as its deprecated alias.
+
+    "Preset" otherwise means a randomization or near-miss file in this project, hence the name;
+    --preset keeps working for one release and says so on stderr.
+    """
+    choices = sorted(PRESETS)
+    shown = f"{help_text}: {', '.join(choices)} (default: %(default)s)"
+    parser.add_argument("--layout", choices=choices, default=DEFAULT_PRESET, metavar="NAME", help=shown)
+    parser.add_argument("--preset", dest="layout", choices=choices, action=DeprecatedAlias, new="--layout")
+
+
 def add_layout_arguments(parser: argparse.ArgumentParser) -> None:
-    """--preset and one option per LayoutParams field (shared by commands that build layouts)."""
-    parser.add_argument(
-        "--preset", choices=sorted(PRESETS), default=DEFAULT_PRESET, help="layout preset (default: %(default)s)"
-    )
+    """--layout and one option per LayoutParams field (shared by commands that build layouts)."""
+    add_layout_option(parser)
     group = parser.add_argument_group("layout parameters (override the preset)")
     for field in dataclasses.fields(LayoutParams):
         unit = " (m)" if field.name.endswith("_m") else ""
@@ -41,7 +52,7 @@ def add_layout_arguments(parser: argparse.ArgumentParser) -> None:
 
 def layout_params_from_args(args: argparse.Namespace) -> LayoutParams:
     """The preset with the command line's overrides applied."""
-    params = PRESETS[args.preset]
+    params = PRESETS[args.layout]
     overrides = {
         f.name: getattr(args, f"layout_{f.name}")
         for f in dataclasses.fields(LayoutParams)
@@ -66,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     robot = load_robot_spec()
     params = layout_params_from_args(args)
     start = time.perf_counter()
-    layout = generate_layout(params, args.seed, robot, preset=args.preset)
+    layout = generate_layout(params, args.seed, robot, preset=args.layout)
     files = write_layout(layout, robot, args.out)
     elapsed_ms = 1000 * (time.perf_counter() - start)
     blind = sum(i.blind for i in layout.intersections)

@@ -17,8 +17,8 @@ import tempfile
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import non_negative_int, positive_int, positive_seconds
+from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
-from warehouse_mj.layout.params import PRESETS
 
 CAMERAS = ("follow", "top")
 _SIZE = re.compile(r"^\s*(\d{1,5})\s*[xX]\s*(\d{1,5})\s*$")
@@ -101,8 +101,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="default",
         help="near-miss operator preset or YAML: the MSD and event threshold shown (default: default, as eval)",
     )
-    # advanced: small layouts render faster in tests; the evaluation's layouts are medium
-    parser.add_argument("--preset", choices=sorted(PRESETS), default="medium", help=argparse.SUPPRESS)
+    add_layout_option(parser, "layout preset, as `eval --layout` (small renders faster)")
 
 
 def _check_out(out: Path) -> None:
@@ -156,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     )
     settings.validate()
     eval_episode(args.seed, args.density, args.episode)  # seed, density and number, before the heavy work
-    base = EnvConfig(layout_preset=args.preset, randomization=args.randomization, near_miss=args.near_miss, threads=1)
+    base = EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss, threads=1)
     base.validate("render")
     robot = load_robot_spec()
     try:
