@@ -181,6 +181,75 @@ def test_resume_refuses_a_run_made_with_other_settings(tmp_path, scripted):
     assert read_episodes(out / "episodes.jsonl") == first
 
 
+NEAR_MISS_DEFAULT = "alpha: 1.0\nbeta_per_m: 3.0\nreaction_time_s: 0.3\nbuffer_m: 0.3\nttc_limit_s: 2.0\n"
+
+
+def test_resume_refuses_a_run_made_with_other_near_miss_settings(tmp_path, scripted):
+    """The near-miss settings set the event threshold of the counts: a table must not mix two."""
+    settings = tmp_path / "site.yaml"
+    settings.write_text(NEAR_MISS_DEFAULT)
+    spec = dataclasses.replace(_spec("fast", episodes=2), near_miss=str(settings))
+    out = tmp_path / "run"
+    run_evaluation(spec, out, resume=False, workers=1, progress=False)
+    first = read_episodes(out / "episodes.jsonl")
+    assert {r["near_miss_preset"] for r in first} == {"site"}
+    more = dataclasses.replace(spec, episodes=4)
+    with pytest.raises(UserError, match="other settings"):
+        run_evaluation(dataclasses.replace(more, near_miss="day_shift"), out, resume=True, workers=1, progress=False)
+    settings.write_text(NEAR_MISS_DEFAULT + "event_clearance_m: 0.4\n")
+    with pytest.raises(UserError, match="other settings"):
+        run_evaluation(more, out, resume=True, workers=1, progress=False)
+    assert read_episodes(out / "episodes.jsonl") == first
+
+
+def test_eval_near_miss_on_the_command_line(tmp_path):
+    """`eval --near-miss` names the preset in the records, and --resume refuses another one."""
+    out = tmp_path / "run"
+    args = ["--policy", "dwa", "--episodes", "1", "--density", "none", "--layout", "small", "--workers", "1"]
+    args += ["--envs-per-worker", "1", "--no-progress", "--out", str(out)]
+
+    def run_eval(*extra):
+        command = [sys.executable, "-m", "warehouse_mj.cli", "eval", *args, *extra]
+        return subprocess.run(command, capture_output=True, text=True)
+
+    result = run_eval("--near-miss", "night_shift")
+    assert result.returncode == 0, result.stderr
+    (record,) = read_episodes(out / "episodes.jsonl")
+    assert record["near_miss_preset"] == "night_shift"
+    result = run_eval("--near-miss", "day_shift", "--resume")
+    assert result.returncode == 2 and "other settings" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert read_episodes(out / "episodes.jsonl") == [record]
+
+
+def test_the_fingerprint_follows_the_near_miss_values_not_their_name(tmp_path):
+    base = runner.run_fingerprint(_spec("dwa"))
+    assert _spec("dwa").near_miss == "default"
+    copy = tmp_path / "copy_of_default.yaml"
+    copy.write_text(NEAR_MISS_DEFAULT)
+    assert runner.run_fingerprint(dataclasses.replace(_spec("dwa"), near_miss=str(copy))) == base
+    copy.write_text(NEAR_MISS_DEFAULT.replace("alpha: 1.0", "alpha: 1.1"))
+    assert runner.run_fingerprint(dataclasses.replace(_spec("dwa"), near_miss=str(copy))) != base
+    assert runner.run_fingerprint(dataclasses.replace(_spec("dwa"), near_miss="night_shift")) != base
+
+
+def test_the_near_miss_preset_reaches_every_worker_environment(tmp_path, scripted, monkeypatch):
+    from warehouse_mj.env.config import EnvConfig
+
+    asked = []
+
+    def recording(**options):
+        asked.append(options.get("near_miss"))
+        return EnvConfig(**options)
+
+    monkeypatch.setattr(runner, "EnvConfig", recording)
+    monkeypatch.setattr(runner, "TASK_EPISODES", 2)
+    spec = dataclasses.replace(_spec("fast", episodes=4), near_miss="day_shift")
+    run_evaluation(spec, tmp_path / "run", resume=False, workers=1, progress=False)
+    assert len(asked) >= 2 and set(asked) == {"day_shift"}
+    assert {r["near_miss_preset"] for r in read_episodes(tmp_path / "run" / "episodes.jsonl")} == {"day_shift"}
+
+
 def test_the_fingerprint_follows_the_dwa_settings_and_the_policy_file(tmp_path, monkeypatch):
     import warehouse_mj.planners.dwa as dwa
 
@@ -263,18 +332,23 @@ def test_compare_merges_runs_and_reports_the_reality_gap(tmp_path):
         ["eval", "--policy", "dwa", "--episodes", "0", "--out", "OUT"],
         ["eval", "--policy", "dwa", "--density", "low,rush", "--out", "OUT"],
         ["eval", "--policy", "dwa", "--randomization", "chaos", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--near-miss", "weekend", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--near-miss", "BAD_YAML", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--near-miss", "NOWHERE", "--out", "OUT"],
+        ["eval", "--policy", "dwa", "--layout", "huge", "--out", "OUT"],
         ["eval", "--policy", "dwa", "--seed", "-1", "--out", "OUT"],
         ["eval", "--compare", "NOWHERE", "--out", "OUT"],
         ["eval", "--out", "OUT"],
     ],
 )
 def test_eval_bad_arguments(tmp_path, args):
-    args = [str(tmp_path / a) if a in ("OUT", "NOWHERE") else a for a in args]
+    (tmp_path / "BAD_YAML").write_text("alpha: [1, 2\n")
+    args = [str(tmp_path / a) if a in ("OUT", "NOWHERE", "BAD_YAML") else a for a in args]
     result = subprocess.run([sys.executable, "-m", "warehouse_mj.cli", *args], capture_output=True, text=True)
     assert result.returncode == 2, result.stderr
     assert "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1, result.stderr
-    assert not (tmp_path / "OUT" / "episodes.jsonl").exists()
+    assert not (tmp_path / "OUT").exists()
 
 
 def test_pursuit_is_a_usable_stand_in():

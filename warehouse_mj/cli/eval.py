@@ -9,6 +9,7 @@ from pathlib import Path
 from warehouse_mj.cli.argtypes import choice_list, non_negative_int, positive_int
 from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.presets import NEAR_MISS, RANDOMIZATION
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,7 +30,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--randomization",
         default="nominal",
-        help="randomization preset (none, nominal, sim2real, reality_gap) or YAML file",
+        help=f"randomization preset ({', '.join(RANDOMIZATION.names())}) or YAML file (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--near-miss",
+        default="default",
+        help=f"near-miss operator preset ({', '.join(NEAR_MISS.names())}) or YAML file: the event threshold "
+        "the near-miss counts use (default: %(default)s)",
     )
     parser.add_argument("--seed", type=non_negative_int, default=0, help="evaluation seed (default: %(default)s)")
     parser.add_argument("--resume", action="store_true", help="finish an interrupted run in --out")
@@ -69,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         randomization=args.randomization,
         seed=args.seed,
         layout_preset=args.layout,
+        near_miss=args.near_miss,
         envs_per_worker=args.envs_per_worker,
     )
     import time
@@ -84,12 +92,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check_inputs(args: argparse.Namespace) -> None:
-    """Fail fast, in the parent, on a bad policy or randomization preset: nothing is written."""
+    """Fail fast, in the parent, on a bad policy, randomization or near-miss preset: nothing is written."""
     from warehouse_mj.env.config import EnvConfig
+    from warehouse_mj.nearmiss import NearMissConfig
     from warehouse_mj.policies import load_policy
     from warehouse_mj.randomization import RandomizationPreset
     from warehouse_mj.robot import load_robot_spec
 
     RandomizationPreset.load(args.randomization)
-    EnvConfig(layout_preset=args.layout, randomization=args.randomization).validate("eval")
+    NearMissConfig.load(args.near_miss)
+    EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss).validate("eval")
     load_policy(args.policy, 1, load_robot_spec(), 0.1)

@@ -44,6 +44,7 @@ class EvalSpec:
     seed: int
     layout_preset: str = "medium"
     envs_per_worker: int = 16
+    near_miss: str = "default"  # near-miss operator preset or YAML path: the event threshold of the counts
 
     @property
     def policy_name(self) -> str:
@@ -54,6 +55,11 @@ class EvalSpec:
     def randomization_name(self) -> str:
         """The preset's name, or the file's stem."""
         return Path(self.randomization).stem
+
+    @property
+    def near_miss_name(self) -> str:
+        """The near-miss preset's name, or the file's stem."""
+        return Path(self.near_miss).stem
 
 
 @dataclass(frozen=True)
@@ -88,7 +94,9 @@ def run_task(task: Task) -> list[dict]:
 
     spec = task.spec
     first = task.episodes[0]
-    base = EnvConfig(layout_preset=spec.layout_preset, randomization=spec.randomization, threads=1)
+    base = EnvConfig(
+        layout_preset=spec.layout_preset, randomization=spec.randomization, near_miss=spec.near_miss, threads=1
+    )
     config = episode_config(base, first, spec.seed)
     slots = min(spec.envs_per_worker, len(task.episodes))
     env = WarehouseNavBatch(config, num_envs=slots, auto_reset=False)
@@ -153,6 +161,7 @@ def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list
         "policy": spec.policy_name,
         "policy_spec": spec.policy,
         "randomization_preset": spec.randomization_name,
+        "near_miss_preset": spec.near_miss_name,
         "density": episode.density,
         "episode": episode.number,
         "seed": spec.seed,
@@ -180,9 +189,11 @@ def run_fingerprint(spec: EvalSpec) -> str:
     """A hash of what decides an episode's outcome beyond the episode set itself.
 
     The policy (DWA's settings, or the checkpoint's or ONNX file's bytes), the randomization
-    ranges, the robot model and the layout preset. ``--resume`` refuses to add records to a run
-    whose fingerprint differs, so that a table never mixes two versions of a policy or a robot.
+    ranges, the near-miss settings (their values, which set the event threshold of the counts),
+    the robot model and the layout preset. ``--resume`` refuses to add records to a run whose
+    fingerprint differs, so that a table never mixes two versions of a policy, a preset or a robot.
     """
+    from warehouse_mj.nearmiss import NearMissConfig
     from warehouse_mj.randomization import RandomizationPreset
 
     digest = hashlib.sha256()
@@ -197,6 +208,8 @@ def run_fingerprint(spec: EvalSpec) -> str:
                 digest.update(part.read_bytes())
     ranges = RandomizationPreset.load(spec.randomization).ranges
     digest.update(json.dumps(ranges, sort_keys=True).encode())
+    near_miss = dataclasses.asdict(NearMissConfig.load(spec.near_miss))
+    digest.update(json.dumps(near_miss, sort_keys=True).encode())
     digest.update(assets.DIFFBOT_XML.read_bytes())
     digest.update(spec.layout_preset.encode())
     return digest.hexdigest()[:16]
