@@ -16,19 +16,17 @@ old (MuJoCo's ``delay`` attribute).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
 import numpy as np
-import yaml
 from numba import njit
 
+from warehouse_mj import validation
 from warehouse_mj.errors import UserError
+from warehouse_mj.presets import RANDOMIZATION, load_preset
 from warehouse_mj.rng import BatchRNG, noise_tables
-
-PRESETS_DIR = Path(__file__).resolve().parent / "presets" / "randomization"
 
 
 @dataclass(frozen=True)
@@ -55,17 +53,6 @@ TERMS: dict[str, Term] = {
 }
 
 
-def _check_value(term_name: str, value: float, source: str) -> float:
-    term = TERMS[term_name]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise UserError(f"{source}: {term_name} must be a finite number or [low, high], got {value!r}")
-    too_low = value <= term.low if term.open_low else value < term.low
-    if too_low or value > term.high:
-        bracket = "(" if term.open_low else "["
-        raise UserError(f"{source}: {term_name}={value!r} is outside {bracket}{term.low:g}, {term.high:g}]")
-    return float(value)
-
-
 @dataclass(frozen=True)
 class RandomizationPreset:
     """Ranges of every term; a term missing from the file keeps its nominal value."""
@@ -86,34 +73,19 @@ class RandomizationPreset:
         ranges = {}
         for term_name, term in TERMS.items():
             raw = values.get(term_name, term.nominal)
+            bounds = {"low": term.low, "high": term.high, "low_open": term.open_low}
             if isinstance(raw, list | tuple):
-                if len(raw) != 2:
-                    raise UserError(f"{source}: {term_name} range must be [low, high], got {raw!r}")
-                low, high = (_check_value(term_name, v, source) for v in raw)
-                if low > high:
-                    raise UserError(f"{source}: {term_name} range [{low:g}, {high:g}] has low > high")
+                ranges[term_name] = validation.number_pair(raw, term_name, source, **bounds)
             else:
-                low = high = _check_value(term_name, raw, source)
-            ranges[term_name] = (low, high)
+                value = validation.bounded(raw, term_name, source, **bounds)
+                ranges[term_name] = (value, value)
         return cls(name, ranges)
 
     @classmethod
     def load(cls, name_or_path: str | Path) -> RandomizationPreset:
-        """A preset by name (none, nominal, sim2real) or a path to a YAML file."""
-        text = str(name_or_path)
-        path = PRESETS_DIR / f"{text}.yaml"
-        if not path.is_file():
-            path = Path(text)
-            if not path.is_file():
-                raise UserError(f"no randomization preset or file {text!r}; presets: {', '.join(preset_names())}")
-        try:
-            values = yaml.safe_load(path.read_text())
-        except (OSError, UnicodeDecodeError) as exc:
-            raise UserError(f"cannot read randomization file {path}: {exc}") from None
-        except yaml.YAMLError as exc:
-            first = str(exc).strip().splitlines()[0]
-            raise UserError(f"{path} is not valid YAML: {first}") from None
-        return cls.from_dict(path.stem, values, str(path))
+        """A preset by name (see ``preset_names()``) or a path to a YAML file (rule: ``warehouse_mj.presets``)."""
+        preset = load_preset(RANDOMIZATION, name_or_path)
+        return cls.from_dict(preset.name, preset.values, preset.source)
 
     def maximum(self, term_name: str) -> float:
         """The largest value the preset can draw for a term (sizes latency buffers)."""
@@ -134,7 +106,7 @@ class RandomizationPreset:
 
 def preset_names() -> list[str]:
     """Names of the presets shipped with the package."""
-    return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
+    return list(RANDOMIZATION.names())
 
 
 # ----- physics terms: pure functions on per-environment model fields -------------------------

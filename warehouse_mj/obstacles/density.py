@@ -1,24 +1,8 @@
-"""Obstacle densities: one table that turns a density name into obstacle counts for a layout.
+"""Obstacle counts for a layout at a named density.
 
-Experiments vary the density systematically, so every count is derived from the layout and
-this table, never typed in by hand. People and debris scale with the layout, AGVs with its
-tracks. Counts per 100 m^2 of free floor (``Layout.free_floor_area_m2``):
-
-    ========  ========================  ==========================  =========================
-    density   people per 100 m^2        AGVs                        debris
-    ========  ========================  ==========================  =========================
-    none      0                         none                        none
-    low       0.5                       1 on the first track only   in 10 % of the aisles
-    medium    1.0                       1 per track                 in 20 % of the aisles
-    high      2.0 (a busy shift)        1 per track, +1 on the      in 34 % of the aisles
-                                        first track                 (about one in three)
-    ========  ========================  ==========================  =========================
-
-"Aisles" are the layout's narrow aisles (``Aisle.kind == "aisle"``), where debris is placed.
-Every count is rounded to the nearest integer (halves up). The values are placeholders to be
-calibrated against a baseline planner; keep them in this one table.
-
-The module also holds the small validation helpers the obstacle configs share.
+The density table itself is ``warehouse_mj.densities`` (a module that imports nothing, for the
+command line); this module turns a row of it into counts for a layout, with explicit counts
+overriding the table. Every count is rounded to the nearest integer (halves up).
 """
 
 from __future__ import annotations
@@ -27,31 +11,12 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
-
+from warehouse_mj import validation
+from warehouse_mj.densities import DENSITIES, Density
 from warehouse_mj.errors import UserError
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
     from warehouse_mj.layout.types import Layout
-
-
-@dataclass(frozen=True)
-class Density:
-    """One row of the density table (see the module docstring)."""
-
-    name: str
-    people_per_100m2: float
-    agvs_per_track: int
-    extra_agvs_on_first_track: int
-    debris_aisle_fraction: float
-
-
-DENSITIES: dict[str, Density] = {
-    "none": Density("none", 0.0, 0, 0, 0.0),
-    "low": Density("low", 0.5, 0, 1, 0.10),
-    "medium": Density("medium", 1.0, 1, 0, 0.20),
-    "high": Density("high", 2.0, 1, 1, 0.34),
-}
 
 
 @dataclass(frozen=True)
@@ -75,11 +40,7 @@ def _nearest_int(value: float) -> int:
 
 def _count(name: str, value: int | None) -> int | None:
     """Check an explicit count: None (use the density) or a non-negative integer."""
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise UserError(f"{name} must be a non-negative integer, got {value!r}")
-    return int(value)
+    return None if value is None else validation.count(value, name)
 
 
 def obstacle_counts(
@@ -112,35 +73,4 @@ def obstacle_counts(
     return ObstacleCounts(people=people, agvs_per_track=tuple(per_track), debris=debris)
 
 
-# ----- validation helpers shared by the obstacle configs ---------------------------------------
-def check_positive(owner: str, name: str, value: float, allow_zero: bool = False) -> None:
-    """Raise UserError unless ``value`` is a finite number > 0 (>= 0 with allow_zero)."""
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or value < 0 or (value == 0 and not allow_zero):
-        bound = "non-negative" if allow_zero else "positive"
-        raise UserError(f"{owner}.{name} must be a {bound} number, got {value!r}")
-
-
-def is_count(value: object, minimum: int = 0) -> bool:
-    """True for an integer (Python or numpy, not bool) of at least ``minimum``."""
-    return isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= minimum
-
-
-def check_count(what: str, value: object, minimum: int = 0) -> None:
-    """Raise UserError unless ``value`` is an integer >= ``minimum`` (0: non-negative, 1: positive)."""
-    if not is_count(value, minimum):
-        bound = "non-negative" if minimum == 0 else "positive" if minimum == 1 else f">= {minimum}"
-        raise UserError(f"{what} must be a {bound} integer, got {value!r}")
-
-
-def check_range(owner: str, name: str, pair: tuple[float, float]) -> None:
-    """Raise UserError unless ``pair`` is (low, high) with 0 < low <= high."""
-    if not isinstance(pair, tuple | list) or len(pair) != 2:
-        raise UserError(f"{owner}.{name} must be a (low, high) pair, got {pair!r}")
-    for value in pair:
-        check_positive(owner, name, value)
-    if pair[0] > pair[1]:
-        raise UserError(f"{owner}.{name} must be ordered (low <= high), got {tuple(pair)!r}")
-
-
-__all__ = ["DENSITIES", "Density", "ObstacleCounts", "check_positive", "check_range", "obstacle_counts"]
+__all__ = ["DENSITIES", "Density", "ObstacleCounts", "obstacle_counts"]
