@@ -22,7 +22,7 @@ from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.robot import RobotSpec
 
 if TYPE_CHECKING:
-    from warehouse_mj.env.interface import NavState
+    from warehouse_mj.interface import NavState
 
 LOADER_GROUP = "warehouse_mj.policy_loaders"  # entry points: name = file suffix without the dot
 

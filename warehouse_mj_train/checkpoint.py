@@ -50,7 +50,7 @@ from warehouse_mj.robot import load_robot_spec
 from warehouse_mj_train.models import ScanModel, squash_actions
 
 if TYPE_CHECKING:
-    from warehouse_mj.env.interface import NavState
+    from warehouse_mj.interface import NavState
 
 META_KEY = "warehouse_mj"
 FORMAT = "warehouse-mj-policy"

@@ -25,7 +25,7 @@ def test_evaluation_runs_without_torch(policy, exported, tmp_path, without):
     env = without("torch")
     check = subprocess.run([sys.executable, "-c", "import torch"], capture_output=True, text=True, env=env)
     assert check.returncode != 0 and "ModuleNotFoundError" in check.stderr  # the hook works
-    done = evaluate("dwa" if policy == "dwa" else str(exported["onnx"]), tmp_path / "run", env, "--preset", "small")
+    done = evaluate("dwa" if policy == "dwa" else str(exported["onnx"]), tmp_path / "run", env, "--layout", "small")
     assert done.returncode == 0, done.stderr
     records = [json.loads(line) for line in (tmp_path / "run" / "episodes.jsonl").read_text().splitlines()]
     assert len(records) == 2 and {r["outcome"] for r in records} <= {"success", "collision", "timeout", "fault"}

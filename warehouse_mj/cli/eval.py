@@ -7,8 +7,9 @@ import os
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import choice_list, non_negative_int, positive_int
-
-DENSITY_CHOICES = ("none", "low", "medium", "high")
+from warehouse_mj.cli.layout import add_layout_option
+from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.presets import NEAR_MISS, RANDOMIZATION
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,14 +23,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--density",
-        type=choice_list(DENSITY_CHOICES),
+        type=choice_list(DENSITY_NAMES),
         default=("low", "medium", "high"),
         help="comma list of densities (default: low,medium,high)",
     )
     parser.add_argument(
         "--randomization",
         default="nominal",
-        help="randomization preset (none, nominal, sim2real, reality_gap) or YAML file",
+        help=f"randomization preset ({', '.join(RANDOMIZATION.names())}) or YAML file (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--near-miss",
+        default="default",
+        help=f"near-miss operator preset ({', '.join(NEAR_MISS.names())}) or YAML file: the event threshold "
+        "the near-miss counts use (default: %(default)s)",
     )
     parser.add_argument("--seed", type=non_negative_int, default=0, help="evaluation seed (default: %(default)s)")
     parser.add_argument("--resume", action="store_true", help="finish an interrupted run in --out")
@@ -37,7 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--workers", type=positive_int, default=os.cpu_count() or 1, help="worker processes (default: the CPU count)"
     )
     parser.add_argument("--envs-per-worker", type=positive_int, default=16, help="environments per worker batch")
-    parser.add_argument("--preset", default="medium", help="layout preset of the evaluation layouts")
+    add_layout_option(parser, "layout preset of the evaluation layouts")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -68,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
         densities=args.density,
         randomization=args.randomization,
         seed=args.seed,
-        layout_preset=args.preset,
+        layout_preset=args.layout,
+        near_miss=args.near_miss,
         envs_per_worker=args.envs_per_worker,
     )
     import time
@@ -84,14 +92,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check_inputs(args: argparse.Namespace) -> None:
-    """Fail fast, in the parent, on a bad policy, preset or randomization file: nothing is written."""
+    """Fail fast, in the parent, on a bad policy, randomization or near-miss preset: nothing is written."""
     from warehouse_mj.env.config import EnvConfig
-    from warehouse_mj.layout import preset
+    from warehouse_mj.nearmiss import NearMissConfig
     from warehouse_mj.policies import load_policy
     from warehouse_mj.randomization import RandomizationPreset
     from warehouse_mj.robot import load_robot_spec
 
-    preset(args.preset)
     RandomizationPreset.load(args.randomization)
-    EnvConfig(layout_preset=args.preset, randomization=args.randomization).validate("eval")
+    NearMissConfig.load(args.near_miss)
+    EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss).validate("eval")
     load_policy(args.policy, 1, load_robot_spec(), 0.1)

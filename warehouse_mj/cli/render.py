@@ -17,9 +17,9 @@ import tempfile
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import non_negative_int, positive_int, positive_seconds
-from warehouse_mj.layout.params import PRESETS
+from warehouse_mj.cli.layout import add_layout_option
+from warehouse_mj.densities import DENSITY_NAMES
 
-DENSITIES = ("none", "low", "medium", "high")
 CAMERAS = ("follow", "top")
 _SIZE = re.compile(r"^\s*(\d{1,5})\s*[xX]\s*(\d{1,5})\s*$")
 # Kept in step with warehouse_mj.render.frames (not imported: --help must stay light).
@@ -57,7 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=non_negative_int, required=True, help="evaluation seed: the same episodes as `eval --seed`"
     )
-    parser.add_argument("--density", choices=DENSITIES, default="high", help="obstacle density (default: %(default)s)")
+    parser.add_argument(
+        "--density", choices=DENSITY_NAMES, default="high", help="obstacle density (default: %(default)s)"
+    )
     parser.add_argument(
         "--episode", type=non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
     )
@@ -99,8 +101,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="default",
         help="near-miss operator preset or YAML: the MSD and event threshold shown (default: default, as eval)",
     )
-    # advanced: small layouts render faster in tests; the evaluation's layouts are medium
-    parser.add_argument("--preset", choices=sorted(PRESETS), default="medium", help=argparse.SUPPRESS)
+    add_layout_option(parser, "layout preset, as `eval --layout` (small renders faster)")
 
 
 def _check_out(out: Path) -> None:
@@ -154,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     )
     settings.validate()
     eval_episode(args.seed, args.density, args.episode)  # seed, density and number, before the heavy work
-    base = EnvConfig(layout_preset=args.preset, randomization=args.randomization, near_miss=args.near_miss, threads=1)
+    base = EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss, threads=1)
     base.validate("render")
     robot = load_robot_spec()
     try:

@@ -18,7 +18,7 @@ import numpy as np
 from warehouse_mj.deploy.runner import PolicyRunner
 
 if TYPE_CHECKING:
-    from warehouse_mj.env.interface import NavState
+    from warehouse_mj.interface import NavState
 
 
 class OnnxPolicy:

@@ -89,8 +89,8 @@ class DeploySpec:
 
     @classmethod
     def from_robot(cls, robot: RobotSpec, stack: int = SCAN_STACK) -> DeploySpec:
-        """The robot's parameters and the environment's action box (``env.interface.action_bounds``)."""
-        from warehouse_mj.env.interface import action_bounds
+        """The robot's parameters and the environment's action box (``interface.action_bounds``)."""
+        from warehouse_mj.interface import action_bounds
 
         low, high = action_bounds(robot)
         return cls(
