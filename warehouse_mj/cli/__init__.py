@@ -25,6 +25,19 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+# Commands of other installed packages (the training side's ``train``), from the package entry point
+# group ``warehouse_mj.commands``: name = "module" holding ``HELP``, ``add_arguments`` and ``run``.
+# The simulation package never imports them itself; an absent training side means no such command.
+PLUGIN_GROUP = "warehouse_mj.commands"
+
+
+def plugin_commands() -> dict[str, str]:
+    """The commands other installed packages register, name -> module (built-in names win)."""
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep.value for ep in entry_points(group=PLUGIN_GROUP) if ep.name not in COMMANDS}
+
+
 class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line on stderr and exit code 2."""
 
@@ -47,6 +60,12 @@ def build_parser() -> OneLineParser:
     for name, (module_name, help_text) in COMMANDS.items():
         command = sub.add_parser(name, help=help_text, description=help_text)
         module = importlib.import_module(module_name)
+        module.add_arguments(command)
+        command.set_defaults(_module=module_name)
+    for name, module_name in plugin_commands().items():
+        module = importlib.import_module(module_name)
+        help_text = getattr(module, "HELP", "")
+        command = sub.add_parser(name, help=help_text, description=help_text)
         module.add_arguments(command)
         command.set_defaults(_module=module_name)
     return parser

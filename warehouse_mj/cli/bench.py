@@ -31,6 +31,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="worker processes for batches of 2+ environments (default 1: one batch, physics on all cores)",
     )
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the result to FILE")
+    parser.add_argument(
+        "--train",
+        action="store_true",
+        help="measure training instead: a few PPO iterations of --train-preset with --envs (needs the training side)",
+    )
+    parser.add_argument(
+        "--train-preset", default="near_miss", help="with --train: the training preset (default: near_miss)"
+    )
+    parser.add_argument(
+        "--iterations",
+        type=positive_int,
+        default=6,
+        help="with --train: timed iterations after one warm-up (default: 6)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -38,6 +52,15 @@ def run(args: argparse.Namespace) -> int:
     from warehouse_mj.bench import run_bench
     from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.fileio import write_text_atomic
+
+    if args.train:
+        result = _train_benchmark()(preset=args.train_preset, envs=args.envs, iterations=args.iterations)
+        result["settings"]["cpus"] = os.cpu_count()
+        text = json.dumps(result, indent=2)
+        print(text)
+        if args.json is not None:
+            write_text_atomic(args.json, text + "\n")
+        return 0
 
     config = EnvConfig(
         layout_preset=args.layout, density=args.density, randomization=args.randomization, threads=args.threads
@@ -51,3 +74,22 @@ def run(args: argparse.Namespace) -> int:
     if args.json is not None:
         write_text_atomic(args.json, text + "\n")
     return 0
+
+
+# The training benchmark lives with the training code, which registers it under this entry point
+# group (pyproject.toml): the simulation package does not import the training side.
+BENCHMARK_GROUP = "warehouse_mj.benchmarks"
+
+
+def _train_benchmark():
+    """The registered ``train`` benchmark function; one-line UserError when the training side is absent."""
+    from importlib.metadata import entry_points
+
+    from warehouse_mj.errors import UserError
+
+    found = [ep for ep in entry_points(group=BENCHMARK_GROUP) if ep.name == "train"]
+    if not found:
+        raise UserError(
+            "bench --train needs the training side (warehouse_mj_train, torch): install the project with it"
+        )
+    return found[0].load()

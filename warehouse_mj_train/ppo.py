@@ -1,0 +1,225 @@
+"""Near-miss PPO: rsl-rl's PPO with the near-miss penalty in the policy's advantage (paper, section 3.2).
+
+Plugged in by ``class_name`` (``"warehouse_mj_train.ppo:NearMissPPO"``), no fork of rsl-rl: the
+subclass records each step's penalty P_t as the environment delivers it (``process_env_step``) and
+changes the advantage after rsl-rl's GAE (``compute_returns``), where the mini-batch generator
+picks it up; ``update`` is rsl-rl's own.
+
+Modes (``near_miss_mode``):
+
+- ``step``, the paper's formula: the policy loss uses A_t - lambda P_t. P_t is subtracted from the
+  raw GAE advantages *before* their normalisation, so lambda stays in reward units (comparable with
+  a reward-shaped weight) and the term cannot shift every sample's normalised advantage, which
+  PPO's clip would turn into bias (``shared/notes/rsl-rl.md``). The returns the critic learns stay
+  those of the reward: the critic values the task, the term shapes only the policy.
+- ``gae``, our extension: a second critic (a fresh copy of the critic's network) learns the
+  discounted penalty V_P, so the value side anticipates near-misses; the policy uses
+  A_reward - lambda A_P, both by GAE with the same gamma and lambda_GAE; the penalty critic is
+  trained on its own GAE returns, with its own optimiser, before each PPO update.
+- ``off``: rsl-rl's PPO (the binary and reward-shaped baselines use it, so every run shares one code path).
+
+lambda comes from a :class:`~warehouse_mj_train.schedule.LambdaSchedule` fed with every finished
+episode's success; it advances once per iteration, is saved in ``save()`` and restored by ``load()``.
+
+Bootstrapping: rsl-rl bootstraps a time-out with gamma V(s_t) of the pre-step observation. Here a
+time-out adds gamma V(s_T) of the true final observation (``extras["final_observations"]``) instead,
+and a fault (a simulation reset, no outcome of the policy) adds gamma V(s_t), so it carries no
+signal either way (see ``warehouse_mj_train.vecenv``).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import torch
+from rsl_rl.algorithms import PPO
+from rsl_rl.models import MLPModel
+from rsl_rl.storage import RolloutStorage
+from tensordict import TensorDict
+from torch import nn
+
+from warehouse_mj_train.schedule import LambdaSchedule
+
+MODES = ("off", "step", "gae")
+
+
+class NearMissPPO(PPO):
+    """rsl-rl PPO whose policy advantage is A - lambda P (``step``) or A - lambda A_P (``gae``)."""
+
+    def __init__(
+        self,
+        actor: MLPModel,
+        critic: MLPModel,
+        storage: RolloutStorage,
+        near_miss_mode: str = "step",
+        lambda_schedule: dict[str, Any] | None = None,
+        penalty_learning_rate: float = 1e-3,
+        **ppo_kwargs: Any,
+    ) -> None:
+        super().__init__(actor, critic, storage, **ppo_kwargs)
+        if near_miss_mode not in MODES:
+            raise ValueError(f"near_miss_mode must be one of {', '.join(MODES)}, got {near_miss_mode!r}")
+        self.near_miss_mode = near_miss_mode
+        self.schedule = LambdaSchedule(**(lambda_schedule or {}))
+        shape = (storage.num_transitions_per_env, storage.num_envs, 1)
+        self.penalties = torch.zeros(shape, device=self.device)  # P_t as delivered, per transition
+        self.near_miss_lambda = self.schedule.value  # the lambda the last advantage used
+        self.penalty_critic: MLPModel | None = None
+        if near_miss_mode == "gae":
+            self.penalty_critic = _fresh_copy(critic).to(self.device)
+            self.penalty_optimizer = torch.optim.Adam(self.penalty_critic.parameters(), lr=penalty_learning_rate)
+            self.penalty_rewards = torch.zeros(shape, device=self.device)  # P_t plus its bootstraps
+            self.penalty_values = torch.zeros(shape, device=self.device)
+            self.penalty_returns = torch.zeros(shape, device=self.device)
+            self._penalty_value: torch.Tensor | None = None
+
+    # ----- rollout ---------------------------------------------------------------------------
+    def act(self, obs: TensorDict) -> torch.Tensor:
+        """rsl-rl's act; in ``gae`` mode also the penalty critic's value of the observation."""
+        actions = super().act(obs)
+        if self.penalty_critic is not None:
+            self._penalty_value = self.penalty_critic(obs).detach()
+        return actions
+
+    def process_env_step(
+        self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict[str, Any]
+    ) -> None:
+        """Record P_t at this transition, bootstrap time-outs from V(s_T) and faults from V(s_t), then rsl-rl's step."""
+        step = self.storage.step
+        penalty = extras["near_miss_penalty"].to(self.device).float()
+        self.penalties[step, :, 0] = penalty
+        time_outs = extras["time_outs"].to(self.device).float()
+        faults = extras["faults"].to(self.device).float()
+        rewards = rewards.clone()
+        penalty_target = penalty.clone()
+        if time_outs.any():
+            final = extras["final_observations"].to(self.device)
+            rewards += self.gamma * self.critic(final).detach().squeeze(-1) * time_outs
+            if self.penalty_critic is not None:
+                penalty_target += self.gamma * self.penalty_critic(final).detach().squeeze(-1) * time_outs
+        if faults.any():
+            rewards += self.gamma * self.transition.values.squeeze(-1) * faults
+            if self.penalty_critic is not None:
+                penalty_target += self.gamma * self._penalty_value.squeeze(-1) * faults
+        if self.penalty_critic is not None:
+            self.penalty_rewards[step, :, 0] = penalty_target
+            self.penalty_values[step] = self._penalty_value
+        self.schedule.record(extras.get("finished_success", ()))
+        # rsl-rl would add its own pre-step bootstrap for "time_outs": done above, so leave it out
+        super().process_env_step(obs, rewards, dones, {k: v for k, v in extras.items() if k != "time_outs"})
+
+    # ----- advantages ------------------------------------------------------------------------
+    def compute_returns(self, obs: TensorDict) -> None:
+        """rsl-rl's GAE, then A - lambda P (or A - lambda A_P) before the normalisation rsl-rl would do."""
+        normalize_whole_batch = not self.normalize_advantage_per_mini_batch
+        self.normalize_advantage_per_mini_batch = True  # the parent leaves the raw advantages
+        try:
+            super().compute_returns(obs)
+        finally:
+            self.normalize_advantage_per_mini_batch = not normalize_whole_batch
+        st = self.storage
+        self.near_miss_lambda = self.schedule.advance()
+        if self.near_miss_mode == "step":
+            st.advantages = st.advantages - self.near_miss_lambda * self.penalties
+        elif self.near_miss_mode == "gae":
+            penalty_advantages = self._penalty_gae(obs)
+            st.advantages = st.advantages - self.near_miss_lambda * penalty_advantages
+        if normalize_whole_batch:
+            st.advantages = (st.advantages - st.advantages.mean()) / (st.advantages.std() + 1e-8)
+
+    def _penalty_gae(self, obs: TensorDict) -> torch.Tensor:
+        """GAE of the penalty with the penalty critic; writes its returns (the penalty critic's targets)."""
+        st = self.storage
+        last_values = self.penalty_critic(obs).detach()
+        advantage = torch.zeros_like(last_values)
+        advantages = torch.zeros_like(self.penalty_values)
+        for step in reversed(range(st.num_transitions_per_env)):
+            next_values = last_values if step == st.num_transitions_per_env - 1 else self.penalty_values[step + 1]
+            not_terminal = 1.0 - st.dones[step].float()
+            delta = self.penalty_rewards[step] + not_terminal * self.gamma * next_values - self.penalty_values[step]
+            advantage = delta + not_terminal * self.gamma * self.lam * advantage
+            advantages[step] = advantage
+        self.penalty_returns = advantages + self.penalty_values
+        return advantages
+
+    # ----- update ----------------------------------------------------------------------------
+    def update(self) -> dict[str, float]:
+        """rsl-rl's update (after fitting the penalty critic in ``gae`` mode); adds the near-miss figures."""
+        penalty_loss = self._fit_penalty_critic() if self.penalty_critic is not None else None
+        mean_penalty = float(self.penalties.mean())
+        losses = super().update()
+        losses["near_miss_lambda"] = self.near_miss_lambda
+        losses["near_miss_penalty"] = mean_penalty
+        if penalty_loss is not None:
+            losses["penalty_value"] = penalty_loss
+        return losses
+
+    def _fit_penalty_critic(self) -> float:
+        """Regress V_P on the penalty's GAE returns: the PPO epochs and mini-batches, plain MSE."""
+        st = self.storage
+        observations = st.observations.flatten(0, 1)
+        targets = self.penalty_returns.flatten(0, 1)
+        size = observations.batch_size[0]
+        mini = size // self.num_mini_batches
+        total, count = 0.0, 0
+        for _ in range(self.num_learning_epochs):
+            order = torch.randperm(self.num_mini_batches * mini, device=self.device)
+            for i in range(self.num_mini_batches):
+                idx = order[i * mini : (i + 1) * mini]
+                loss = (self.penalty_critic(observations[idx]) - targets[idx]).pow(2).mean()
+                self.penalty_optimizer.zero_grad()
+                loss.backward()
+                nn.utils.clip_grad_norm_(self.penalty_critic.parameters(), self.max_grad_norm)
+                self.penalty_optimizer.step()
+                total += loss.item()
+                count += 1
+        self.penalty_critic.update_normalization(observations)
+        return total / max(count, 1)
+
+    # ----- state -----------------------------------------------------------------------------
+    def save(self) -> dict:
+        """rsl-rl's state plus the lambda schedule (plain data) and the penalty critic."""
+        saved = super().save()
+        saved["near_miss_state"] = {"mode": self.near_miss_mode, "schedule": self.schedule.state_dict()}
+        if self.penalty_critic is not None:
+            saved["penalty_critic_state_dict"] = self.penalty_critic.state_dict()
+            saved["penalty_optimizer_state_dict"] = self.penalty_optimizer.state_dict()
+        return saved
+
+    def load(self, loaded_dict: dict, load_cfg: dict | None = None, strict: bool = True) -> bool:
+        """Restore ``save()``'s state: rsl-rl's, then lambda and the penalty critic."""
+        load_iteration = super().load(loaded_dict, load_cfg, strict)
+        state = loaded_dict.get("near_miss_state")
+        if state is not None:
+            if state["mode"] != self.near_miss_mode:
+                raise ValueError(
+                    f"checkpoint was trained in near-miss mode {state['mode']!r}, not {self.near_miss_mode!r}"
+                )
+            self.schedule.load_state_dict(state["schedule"])
+            self.near_miss_lambda = self.schedule.value
+        if self.penalty_critic is not None and "penalty_critic_state_dict" in loaded_dict:
+            self.penalty_critic.load_state_dict(loaded_dict["penalty_critic_state_dict"], strict=strict)
+            self.penalty_optimizer.load_state_dict(loaded_dict["penalty_optimizer_state_dict"])
+        return load_iteration
+
+    def train_mode(self) -> None:
+        """Train mode for every learnable model, the penalty critic included."""
+        super().train_mode()
+        if self.penalty_critic is not None:
+            self.penalty_critic.train()
+
+    def eval_mode(self) -> None:
+        """Evaluation mode for every learnable model."""
+        super().eval_mode()
+        if self.penalty_critic is not None:
+            self.penalty_critic.eval()
+
+
+def _fresh_copy(model: nn.Module) -> nn.Module:
+    """A copy of ``model`` with freshly initialised weights (its own start, not the critic's)."""
+    fresh = copy.deepcopy(model)
+    for module in fresh.modules():
+        if module is not fresh and hasattr(module, "reset_parameters"):
+            module.reset_parameters()
+    return fresh

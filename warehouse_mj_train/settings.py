@@ -1,0 +1,172 @@
+"""A training run's settings: one plain dict (a preset YAML), validated, with rsl-rl's config derived from it.
+
+A preset (``training/presets/<name>.yaml``, or a user's copy) holds everything a run depends on:
+
+- ``env``: the environment (``EnvConfig`` options: layouts, density, near-miss and randomization presets,
+  reward weights, ``near_miss_reward_weight`` for the reward-shaped variant);
+- ``envs``: how many environments step together; ``rollout_steps``: steps per environment per iteration;
+- ``iterations``: the default budget; ``torch_threads``: threads of the update;
+- ``near_miss_advantage``: ``mode`` (off, step, gae) and the ``lambda_schedule``;
+- ``ppo``: rsl-rl PPO's arguments; ``actor`` / ``critic``: the networks (rsl-rl model configs).
+
+Command-line options override a few of them (``--envs``, ``--randomization``, ``--iterations``,
+``--seed``); the resolved dict is saved beside the checkpoints, and ``--resume`` refuses a folder
+whose saved settings differ in anything but the budget and the checkpoint interval.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+from collections.abc import Mapping
+from typing import Any
+
+from warehouse_mj.errors import UserError
+
+TOP_LEVEL_KEYS = (
+    "preset",
+    "description",
+    "env",
+    "envs",
+    "rollout_steps",
+    "iterations",
+    "torch_threads",
+    "seed",
+    "near_miss_advantage",
+    "ppo",
+    "actor",
+    "critic",
+)
+# Settings that may change between a run and its resumption: how long it runs and how often it saves.
+RESUMABLE_CHANGES = ("iterations",)
+ALGORITHM_CLASS = "warehouse_mj_train.ppo:NearMissPPO"
+PPO_KEYS = (
+    "num_learning_epochs",
+    "num_mini_batches",
+    "clip_param",
+    "gamma",
+    "lam",
+    "value_loss_coef",
+    "entropy_coef",
+    "learning_rate",
+    "max_grad_norm",
+    "use_clipped_value_loss",
+    "schedule",
+    "desired_kl",
+    "normalize_advantage_per_mini_batch",
+    "penalty_learning_rate",
+)
+
+
+def _positive_int(settings: Mapping[str, Any], key: str, source: str) -> None:
+    value = settings.get(key)
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise UserError(f"{source}: {key} must be a positive integer, got {value!r}")
+
+
+def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """A checked deep copy of a run's settings; one-line UserError naming the first bad key."""
+    if not isinstance(settings, Mapping):
+        raise UserError(f"{source}: expected a mapping of training settings, got {type(settings).__name__}")
+    unknown = sorted(set(settings) - set(TOP_LEVEL_KEYS))
+    if unknown:
+        raise UserError(f"{source}: unknown training setting {unknown[0]!r}; known: {', '.join(TOP_LEVEL_KEYS)}")
+    missing = [k for k in TOP_LEVEL_KEYS if k not in settings and k not in ("preset", "description", "seed")]
+    if missing:
+        raise UserError(f"{source}: missing training setting {missing[0]!r}")
+    out = copy.deepcopy(dict(settings))
+    out.setdefault("seed", 0)
+    out.setdefault("description", "")
+    for key in ("envs", "rollout_steps", "iterations", "torch_threads"):
+        _positive_int(out, key, source)
+    seed = out["seed"]
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise UserError(f"{source}: seed must be a non-negative integer, got {seed!r}")
+    for key in ("env", "near_miss_advantage", "ppo", "actor", "critic"):
+        if not isinstance(out[key], dict):
+            raise UserError(f"{source}: {key} must be a mapping, got {type(out[key]).__name__}")
+    from warehouse_mj.env.config import EnvConfig
+
+    env = dict(out["env"])
+    if "seed" in env:
+        raise UserError(f"{source}: env.seed is set by the run's seed (top-level 'seed' or --seed)")
+    if isinstance(env.get("layout_seeds"), list):
+        env["layout_seeds"] = tuple(env["layout_seeds"])
+    config = EnvConfig.from_dict({**env, "seed": seed}, f"{source}: env")
+    from warehouse_mj.nearmiss import NearMissConfig
+    from warehouse_mj.randomization import RandomizationPreset
+
+    RandomizationPreset.load(config.randomization)  # a bad name fails here, before the run folder exists
+    NearMissConfig.load(config.near_miss)
+    unknown = sorted(set(out["ppo"]) - set(PPO_KEYS))
+    if unknown:
+        raise UserError(f"{source}: unknown ppo setting {unknown[0]!r}; known: {', '.join(PPO_KEYS)}")
+    advantage = out["near_miss_advantage"]
+    unknown = sorted(set(advantage) - {"mode", "lambda_schedule"})
+    if unknown:
+        raise UserError(f"{source}: unknown near_miss_advantage setting {unknown[0]!r}; known: mode, lambda_schedule")
+    from warehouse_mj_train.ppo import MODES
+    from warehouse_mj_train.schedule import LambdaSchedule
+
+    if advantage.get("mode", "step") not in MODES:
+        raise UserError(
+            f"{source}: near_miss_advantage.mode must be one of {', '.join(MODES)}, got {advantage['mode']!r}"
+        )
+    schedule = advantage.get("lambda_schedule", {}) or {}
+    if not isinstance(schedule, dict):
+        raise UserError(f"{source}: near_miss_advantage.lambda_schedule must be a mapping")
+    try:
+        LambdaSchedule(**schedule)
+    except (TypeError, ValueError) as exc:
+        raise UserError(f"{source}: near_miss_advantage.lambda_schedule: {exc}") from None
+    from warehouse_mj.robot import load_robot_spec
+
+    range_max_m = load_robot_spec().lidar_range_max_m
+    for key in ("actor", "critic"):
+        if "class_name" not in out[key]:
+            raise UserError(f"{source}: {key} needs a class_name (e.g. warehouse_mj_train.models:ScanModel)")
+        # the scan's scale is the robot's lidar range: from the MJCF, never typed into a preset
+        given = out[key].setdefault("range_max_m", range_max_m)
+        if given != range_max_m:
+            raise UserError(
+                f"{source}: {key}.range_max_m is the lidar range of the robot's MJCF ({range_max_m} m), got {given!r}"
+            )
+    return out
+
+
+def env_config(settings: Mapping[str, Any]):
+    """The run's ``EnvConfig`` (the run's seed seeds the episodes)."""
+    from warehouse_mj.env.config import EnvConfig
+
+    env = dict(settings["env"])
+    if isinstance(env.get("layout_seeds"), list):
+        env["layout_seeds"] = tuple(env["layout_seeds"])
+    return EnvConfig.from_dict({**env, "seed": settings["seed"]}, "training env")
+
+
+def rsl_rl_config(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """rsl-rl's train_cfg for the run (a fresh deep copy: rsl-rl mutates its config)."""
+    advantage = settings["near_miss_advantage"]
+    algorithm = {
+        "class_name": ALGORITHM_CLASS,
+        "near_miss_mode": advantage.get("mode", "step"),
+        "lambda_schedule": dict(advantage.get("lambda_schedule", {}) or {}),
+        **settings["ppo"],
+    }
+    return copy.deepcopy(
+        {
+            "num_steps_per_env": settings["rollout_steps"],
+            "obs_groups": {"actor": ["scan", "proprio"], "critic": ["scan", "proprio"]},
+            "algorithm": algorithm,
+            "actor": settings["actor"],
+            "critic": settings["critic"],
+            "multi_gpu": None,
+        }
+    )
+
+
+def fingerprint(settings: Mapping[str, Any]) -> str:
+    """A hash of what a resumed run must share with the original (all but RESUMABLE_CHANGES)."""
+    kept = {k: v for k, v in settings.items() if k not in RESUMABLE_CHANGES}
+    return hashlib.sha256(json.dumps(kept, sort_keys=True, default=str).encode()).hexdigest()[:16]

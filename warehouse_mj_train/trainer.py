@@ -1,0 +1,267 @@
+"""The training loop: rsl-rl's PPO (``NearMissPPO``) on a batch of navigation environments, checkpointed.
+
+The loop is rsl-rl's on-policy loop (``rsl_rl/runners/on_policy_runner.py``) written out, because
+the runner's own saving and exporting are unusable here (no project metadata, ``weights_only=False``,
+an ONNX export that drops the scan encoder): collect ``rollout_steps`` per environment under
+inference mode, compute returns, update. Around it:
+
+- timing: seconds inside the environment's ``step``, collecting (inference and storage included)
+  and updating, per iteration; env-steps/s end to end;
+- logging: the episodes' success, collision and timeout rates, near-misses per episode, lambda and
+  the mean penalty, to TensorBoard (``RUN/tensorboard``) and a progress bar;
+- checkpoints: ``RUN/model_<iteration>.pt`` every ``checkpoint_every`` iterations and at the end,
+  written atomically by the project's checkpoint code, with the critic, the optimiser, the
+  observation normaliser (inside the models), the lambda schedule and the episode counter, so
+  that ``resume`` continues from the newest one; the resolved settings in ``RUN/settings.json``;
+- at the end, ``RUN/policy.onnx`` by the project's exporter.
+
+A run killed at any moment (even ``kill -9``) loses at most the iterations since its last
+checkpoint: the files on disk are always whole.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import re
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from warehouse_mj.errors import UserError, one_line
+from warehouse_mj.fileio import write_text_atomic
+from warehouse_mj_train import settings as run_settings
+from warehouse_mj_train.vecenv import OBS_GROUPS
+
+SETTINGS_FILE = "settings.json"
+ONNX_FILE = "policy.onnx"
+_CHECKPOINT = re.compile(r"^model_(\d+)\.pt$")
+
+
+@dataclass
+class IterationStats:
+    """What one iteration measured."""
+
+    iteration: int
+    env_steps: int
+    env_step_s: float  # inside NavBatch.step
+    collect_s: float  # the rollout: inference, stepping, storage
+    update_s: float  # returns and the PPO update
+    episodes: int
+    success: float
+    collision: float
+    timeout: float
+    near_misses: float
+    near_miss_lambda: float
+    mean_penalty: float
+    losses: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def wall_s(self) -> float:
+        """The iteration's wall time."""
+        return self.collect_s + self.update_s
+
+
+def latest_checkpoint(run_dir: Path) -> tuple[int, Path] | None:
+    """(iteration, path) of the newest ``model_<iteration>.pt`` in ``run_dir``, or None."""
+    found = [(int(m.group(1)), p) for p in run_dir.glob("model_*.pt") if (m := _CHECKPOINT.match(p.name))]
+    return max(found) if found else None
+
+
+class Trainer:
+    """One training run in ``run_dir`` (see the module docstring)."""
+
+    def __init__(self, settings: dict[str, Any], run_dir: Path, resume: bool = False) -> None:
+        self.settings = settings
+        self.run_dir = Path(run_dir)
+        self._prepare_run_dir(resume)
+        torch.set_num_threads(settings["torch_threads"])
+        torch.manual_seed(settings["seed"])
+        from warehouse_mj.env.batched import WarehouseNavBatch
+        from warehouse_mj_train.ppo import NearMissPPO
+        from warehouse_mj_train.vecenv import NavVecEnv
+
+        self.start_iteration = 0
+        self.episodes_started = 0
+        loaded = None
+        if resume and (found := latest_checkpoint(self.run_dir)) is not None:
+            from warehouse_mj_train.checkpoint import read_checkpoint
+
+            loaded, _ = read_checkpoint(found[1])
+            self.start_iteration = int(loaded["iter"]) + 1
+            self.episodes_started = int(loaded.get("trainer_state", {}).get("episodes_started", 0))
+        config = run_settings.env_config(settings)
+        num_envs = settings["envs"]
+        # one process: on two cores it is faster than worker processes (warehouse_mj/bench.py);
+        # a resumed run continues the episode sequence instead of replaying its first episodes
+        first = self.episodes_started
+        batch = WarehouseNavBatch(config, num_envs, first_auto_episode=first + num_envs)
+        batch.reset(np.arange(first, first + num_envs))
+        self.episodes_started = first + num_envs
+        self.env = NavVecEnv(batch, reset=False)
+        self.train_cfg = run_settings.rsl_rl_config(settings)
+        with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks
+            self.alg: NearMissPPO = NearMissPPO.construct_algorithm(
+                self.env.get_observations(), self.env, self.train_cfg, "cpu"
+            )
+        if loaded is not None:
+            try:
+                self.alg.load(loaded, None, strict=True)
+            except (RuntimeError, ValueError, KeyError) as exc:
+                raise UserError(f"{self.run_dir}: cannot resume from its checkpoint: {one_line(exc)}") from None
+        self.recent: deque[dict] = deque(maxlen=200)  # finished episodes, for the progress figures
+
+    # ----- the run folder --------------------------------------------------------------------
+    def _prepare_run_dir(self, resume: bool) -> None:
+        """Create the folder, or check that a resumed one was made with these settings."""
+        run_dir = self.run_dir
+        if run_dir.exists() and not run_dir.is_dir():
+            raise UserError(f"--out {run_dir} exists and is not a folder")
+        saved_path = run_dir / SETTINGS_FILE
+        if saved_path.exists():
+            if not resume:
+                raise UserError(
+                    f"{run_dir} already holds a training run: pass --resume to continue it, or another --out"
+                )
+            try:
+                saved = json.loads(saved_path.read_text())
+            except (OSError, ValueError) as exc:
+                raise UserError(f"{saved_path} is unreadable: {one_line(exc)}") from None
+            if run_settings.fingerprint(saved) != run_settings.fingerprint(self.settings):
+                changed = sorted(k for k in set(saved) | set(self.settings) if saved.get(k) != self.settings.get(k))
+                raise UserError(
+                    f"{run_dir} was made with other settings ({', '.join(changed)} differ); "
+                    "resume with the same preset and options, or train into another --out"
+                )
+        try:
+            run_dir.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(saved_path, json.dumps(self.settings, indent=1, sort_keys=True) + "\n")
+        except OSError as exc:
+            raise UserError(f"cannot write the run folder {run_dir}: {exc.strerror or one_line(exc)}") from None
+
+    # ----- the loop --------------------------------------------------------------------------
+    def iteration(self, index: int) -> IterationStats:
+        """Collect one rollout and update the policy once."""
+        alg, env = self.alg, self.env
+        steps = self.train_cfg["num_steps_per_env"]
+        finished: list[dict] = []
+        env_step_s = 0.0
+        start = time.perf_counter()
+        obs = env.get_observations()
+        with torch.inference_mode():
+            for _ in range(steps):
+                actions = alg.act(obs)
+                before = time.perf_counter()
+                obs, rewards, dones, extras = env.step(actions)
+                env_step_s += time.perf_counter() - before
+                alg.process_env_step(obs, rewards, dones, extras)
+                finished += extras.get("episodes", [])
+            collect_s = time.perf_counter() - start
+            start = time.perf_counter()
+            alg.compute_returns(obs)
+        losses = alg.update()
+        update_s = time.perf_counter() - start
+        self.episodes_started += len(finished)
+        self.recent.extend(finished)
+        outcomes = [e["outcome"] for e in finished]
+        count = len(finished)
+
+        def share(name: str) -> float:
+            return outcomes.count(name) / count if count else math.nan
+
+        return IterationStats(
+            iteration=index,
+            env_steps=steps * env.num_envs,
+            env_step_s=env_step_s,
+            collect_s=collect_s,
+            update_s=update_s,
+            episodes=count,
+            success=share("success"),
+            collision=share("collision"),
+            timeout=share("timeout"),
+            near_misses=float(np.mean([e["near_misses"] for e in finished])) if count else math.nan,
+            near_miss_lambda=float(losses.pop("near_miss_lambda")),
+            mean_penalty=float(losses.pop("near_miss_penalty")),
+            losses=losses,
+        )
+
+    def rolling(self) -> dict[str, float]:
+        """Success, collision and near-misses per episode over the last 200 finished episodes."""
+        recent = list(self.recent)
+        if not recent:
+            return {"success": math.nan, "collision": math.nan, "near_misses": math.nan}
+        outcomes = [e["outcome"] for e in recent]
+        return {
+            "success": outcomes.count("success") / len(recent),
+            "collision": outcomes.count("collision") / len(recent),
+            "near_misses": float(np.mean([e["near_misses"] for e in recent])),
+        }
+
+    def train(
+        self,
+        iterations: int,
+        checkpoint_every: int,
+        on_iteration: Callable[[IterationStats, Trainer], None] | None = None,
+        export: bool = True,
+    ) -> Path:
+        """Run up to iteration ``iterations`` (a total: a resumed run does what is left); return the last checkpoint."""
+        last = None
+        self.alg.train_mode()
+        for index in range(self.start_iteration, iterations):
+            stats = self.iteration(index)
+            if on_iteration is not None:
+                on_iteration(stats, self)
+            if (index + 1) % checkpoint_every == 0 or index == iterations - 1:
+                last = self.save(index)
+        if last is None:  # nothing left to do: the newest checkpoint is the result
+            found = latest_checkpoint(self.run_dir)
+            if found is None:
+                raise UserError(f"{self.run_dir}: no iterations to run and no checkpoint")
+            last = found[1]
+        if export:
+            from warehouse_mj_train.export import export_onnx
+
+            export_onnx(last, self.run_dir / ONNX_FILE)
+        return last
+
+    def save(self, index: int) -> Path:
+        """Write ``model_<index>.pt`` atomically (policy metadata, critic, optimiser, lambda, episode counter)."""
+        from warehouse_mj_train.checkpoint import save_policy_checkpoint
+
+        alg = self.alg
+        state = alg.save()
+        actor_state = state.pop("actor_state_dict")
+        del actor_state
+        state.pop("critic_state_dict")
+        state["trainer_state"] = {"episodes_started": int(self.episodes_started)}
+        obs = self.env.get_observations()
+        shapes = {group: list(obs[group].shape[1:]) for group in OBS_GROUPS}
+        path = self.run_dir / f"model_{index}.pt"
+        try:
+            save_policy_checkpoint(
+                path,
+                alg.get_policy(),
+                self.settings["actor"],
+                self.env.env.action_low,
+                self.env.env.action_high,
+                shapes,
+                extra={"settings_fingerprint": run_settings.fingerprint(self.settings), "iteration": index},
+                critic=alg.critic,
+                iteration=index,
+                training_state=state,
+            )
+        except OSError as exc:
+            raise UserError(f"cannot write checkpoint {path}: {exc.strerror or one_line(exc)}") from None
+        return path
+
+    def close(self) -> None:
+        """Release the environments."""
+        self.env.close()
