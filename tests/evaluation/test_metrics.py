@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
 from warehouse_mj.evaluation.metrics import (
+    BOOTSTRAP_RESAMPLES,
+    BOOTSTRAP_SEED,
     bootstrap_interval,
     heading_oscillations,
     mean_abs_yaw_accel_radps2,
@@ -43,6 +46,24 @@ def test_bootstrap_interval_contains_the_mean_and_shrinks_with_data():
     assert bootstrap_interval([]) is None
     assert bootstrap_interval([3.0, 3.0]) == (3.0, 3.0)
     assert bootstrap_interval(small) == bootstrap_interval(small)  # fixed seed: reproducible
+
+
+def test_bootstrap_interval_edge_cases_need_no_resampling():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # scipy warns on degenerate data; these never reach it
+        assert bootstrap_interval([4.2]) == (4.2, 4.2)
+        assert bootstrap_interval([3.0] * 50) == (3.0, 3.0)
+        assert bootstrap_interval(np.array([], dtype=float)) is None
+        assert bootstrap_interval([1.0, 2.0]) is not None
+
+
+def test_bootstrap_interval_is_the_seeded_percentile_interval():
+    """scipy's bootstrap draws the same resamples the hand-written one did, so tables keep their digits."""
+    values = np.random.default_rng(3).poisson(2.3, 400).astype(float)
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    means = values[rng.integers(0, values.size, size=(BOOTSTRAP_RESAMPLES, values.size))].mean(axis=1)
+    expected = np.percentile(means, [2.5, 97.5])
+    assert bootstrap_interval(values) == pytest.approx(tuple(expected), abs=1e-12)
 
 
 def test_near_miss_entries_on_a_scripted_pass():

@@ -3,19 +3,22 @@
 Rates (success, collision, timeout) get Wilson score intervals, which stay inside [0, 1] and
 behave at 0% and 100%; means (near-misses per episode, transit time of successful episodes)
 get percentile bootstrap intervals from a fixed-seed resampling, so the same episodes always
-give the same interval.
+give the same interval. Both come from scipy.stats rather than being written here: the Wilson
+interval from ``binomtest(...).proportion_ci``, the bootstrap from ``bootstrap``. The percentile
+method keeps the intervals the hand-written version gave (same generator, same resample
+indices); BCa would move them and warns on degenerate samples.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
+from scipy import stats
 
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents
 
-Z_95 = 1.959963984540054
+CONFIDENCE_LEVEL = 0.95
 BOOTSTRAP_RESAMPLES = 2000
 BOOTSTRAP_SEED = 20261213
 
@@ -23,30 +26,35 @@ BOOTSTRAP_SEED = 20261213
 TRAJECTORY_COLUMNS = ("t", "x", "y", "yaw", "v", "w", "clearance")
 
 
-def wilson_interval(successes: int, trials: int, z: float = Z_95) -> tuple[float, float]:
-    """95% Wilson score interval of a proportion; (0, 1) when there are no trials."""
+def wilson_interval(successes: int, trials: int) -> tuple[float, float]:
+    """95% Wilson score interval of a proportion; (0, 1) when there are no trials (nothing is known)."""
     if trials <= 0:
         return 0.0, 1.0
-    p = successes / trials
-    denom = 1.0 + z * z / trials
-    centre = (p + z * z / (2 * trials)) / denom
-    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denom
-    low = 0.0 if successes == 0 else max(0.0, centre - half)  # exact at the ends despite round-off
-    high = 1.0 if successes == trials else min(1.0, centre + half)
-    return low, high
+    interval = stats.binomtest(successes, trials).proportion_ci(confidence_level=CONFIDENCE_LEVEL, method="wilson")
+    return float(interval.low), float(interval.high)
 
 
 def bootstrap_interval(values: Sequence[float], resamples: int = BOOTSTRAP_RESAMPLES) -> tuple[float, float] | None:
-    """95% percentile bootstrap interval of the mean; None without values."""
+    """95% percentile bootstrap interval of the mean; None without values.
+
+    One value, or all values equal, give the point interval directly: every resample has the same
+    mean, and scipy would otherwise warn about a degenerate distribution.
+    """
     data = np.asarray(values, dtype=float)
     if data.size == 0:
         return None
     if data.size == 1 or np.all(data == data[0]):
         return float(data[0]), float(data[0])
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    means = data[rng.integers(0, data.size, size=(resamples, data.size))].mean(axis=1)
-    low, high = np.percentile(means, [2.5, 97.5])
-    return float(low), float(high)
+    result = stats.bootstrap(
+        (data,),
+        np.mean,
+        n_resamples=resamples,
+        confidence_level=CONFIDENCE_LEVEL,
+        method="percentile",
+        vectorized=True,
+        rng=np.random.default_rng(BOOTSTRAP_SEED),
+    )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def near_miss_entries(clearance_m: Sequence[float], collided: Sequence[bool], config: NearMissConfig) -> int:
