@@ -78,6 +78,17 @@ def default_multisamples() -> int:
     return 4 if gl_backend().lower() == "egl" and nvidia_gpu_present() else 0
 
 
+def coarsen_floor_grid(model: mujoco.MjModel) -> None:
+    """Draw the floor plane of ``model`` (a rendering copy) with 2 m grid squares instead of 5 cm.
+
+    Software GL pays for every quad of the floor in every frame (see the module docstring); the
+    floor's texture maps per metre, so the picture is the same. Also used by the interactive viewer.
+    """
+    floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, assets.FLOOR_GEOM)
+    if floor_geom >= 0 and model.geom_type[floor_geom] == mujoco.mjtGeom.mjGEOM_PLANE:
+        model.geom_size[floor_geom, 2] = max(model.geom_size[floor_geom, 2], FLOOR_RENDER_GRID_M)
+
+
 class FrameRenderer:
     """Renders simulation ``sim`` of a ``mujoco.batch.Batch`` from one of the model's cameras."""
 
@@ -97,9 +108,7 @@ class FrameRenderer:
         model.vis.global_.offwidth = settings.width
         model.vis.global_.offheight = settings.height
         model.vis.quality.offsamples = settings.multisamples
-        floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, assets.FLOOR_GEOM)
-        if floor_geom >= 0 and model.geom_type[floor_geom] == mujoco.mjtGeom.mjGEOM_PLANE:
-            model.geom_size[floor_geom, 2] = max(model.geom_size[floor_geom, 2], FLOOR_RENDER_GRID_M)
+        coarsen_floor_grid(model)
         if settings.shadows:
             model.light_castshadow[:] = True
             model.vis.quality.shadowsize = min(int(model.vis.quality.shadowsize), SHADOW_MAP_PX)
