@@ -7,12 +7,20 @@ user set is never changed (``MUJOCO_GL=egl`` also works on CPU through Mesa's ll
 ``glfw`` on a desktop). Only the standard library is imported at module level: this runs on every
 import of the package, including ``warehouse-mj --help``; the functions that inspect MuJoCo's
 GL context import mujoco when called, just before rendering.
+
+The interactive viewer (``warehouse-mj view``) is the exception to offscreen rendering: dm_control
+draws it into a GLFW window, so ``prepare_window_gl`` switches MUJOCO_GL to ``glfw`` for that
+command alone and ``window_display_error`` checks that the display opens before anything loads.
+A process whose PyOpenGL was already loaded for offscreen rendering (``opengl_bound_offscreen``)
+cannot open the window; the command then starts itself again with MUJOCO_GL=glfw.
 """
 
 from __future__ import annotations
 
 import os
 import platform
+import sys
+import warnings
 from collections.abc import MutableMapping
 from pathlib import Path
 
@@ -47,8 +55,63 @@ def configure_gl(environ: MutableMapping[str, str] | None = None) -> str | None:
     return backend
 
 
+WINDOW_GL_BACKEND = "glfw"  # dm_control's viewer draws only through GLFW
+_OFFSCREEN_PYOPENGL_PLATFORMS = ("osmesa", "egl")
+
+
 def _display_available(environ: MutableMapping[str, str]) -> bool:
     return bool(environ.get("DISPLAY") or environ.get("WAYLAND_DISPLAY"))
+
+
+def display_available(environ: MutableMapping[str, str] | None = None) -> bool:
+    """True when DISPLAY (X11) or WAYLAND_DISPLAY names a display (whether it opens is another matter)."""
+    return _display_available(os.environ if environ is None else environ)
+
+
+def prepare_window_gl(environ: MutableMapping[str, str] | None = None) -> None:
+    """Set up OpenGL for an on-screen window: MUJOCO_GL=glfw, no offscreen PYOPENGL_PLATFORM.
+
+    dm_control reads MUJOCO_GL when it is first imported and refuses to open its viewer with any
+    backend but GLFW, so this must run before dm_control is imported; it overrides the offscreen
+    default ``configure_gl`` chose. A PYOPENGL_PLATFORM of ``osmesa`` or ``egl`` (the Makefile
+    exports ``osmesa`` for the tests) is dropped so that PyOpenGL, if not imported yet, takes the
+    window system's platform.
+    """
+    env = os.environ if environ is None else environ
+    env["MUJOCO_GL"] = WINDOW_GL_BACKEND
+    if env.get("PYOPENGL_PLATFORM", "").strip().lower() in _OFFSCREEN_PYOPENGL_PLATFORMS:
+        del env["PYOPENGL_PLATFORM"]
+
+
+def opengl_bound_offscreen() -> bool:
+    """True when PyOpenGL is already loaded for an offscreen platform (OSMesa or EGL).
+
+    PyOpenGL picks its platform once per process, when first imported, and importing mujoco with
+    MUJOCO_GL=osmesa or egl imports it for that platform. A GLFW window is then drawn through the
+    wrong platform: with EGL the viewer crashes (with OSMesa it happens to work where Mesa draws
+    both), so a process in that state must start afresh.
+    """
+    opengl_platform = sys.modules.get("OpenGL.platform")
+    name = type(getattr(opengl_platform, "PLATFORM", None)).__name__.lower()
+    return "osmesa" in name or "egl" in name
+
+
+def window_display_error() -> str | None:
+    """None when GLFW can open the display; otherwise GLFW's reason, in one line.
+
+    Imports the glfw package (a dependency of dm_control) and initialises it, as dm_control would.
+    """
+    try:
+        import glfw
+    except (ImportError, OSError) as exc:  # the package, or the GLFW library it loads
+        return f"GLFW cannot be loaded ({exc})"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", glfw.GLFWError)  # glfw warns as well as failing: the reason comes below
+        if glfw.init():
+            return None
+    _, description = glfw.get_error()
+    reason = description.decode(errors="replace") if isinstance(description, bytes) else str(description or "")
+    return " ".join(reason.split()) or "glfw.init() failed"
 
 
 def align_mujoco_gl(environ: MutableMapping[str, str] | None = None) -> str:
