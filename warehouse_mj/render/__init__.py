@@ -13,4 +13,5 @@ imports nothing. The pieces, each importable on its own:
 - ``video``: an atomic H.264 (libx264, yuv420p) MP4 writer over imageio-ffmpeg.
 - ``sheet``: the contact sheet, a grid of frames spread over the episode, kept in bounded memory.
 - ``recorder``: the evaluation's episode in an environment, and ``record_episode`` that renders it.
+- ``viewer``: the evaluation's episode in dm_control's interactive viewer (``warehouse-mj view``).
 """
