@@ -22,6 +22,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("warehouse_mj.cli.bench", "measure environment throughput against the no-Python MuJoCo reference"),
     "render": ("warehouse_mj.cli.render", "render an evaluation episode to an H.264 MP4 with near-miss overlays"),
     "eval": ("warehouse_mj.cli.eval", "evaluate a policy (dwa, checkpoint, ONNX) on the seeded episode set"),
+    "view": ("warehouse_mj.cli.view", "watch an evaluation episode in dm_control's viewer (needs a display)"),
 }
 
 
