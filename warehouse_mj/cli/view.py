@@ -16,8 +16,8 @@ import os
 import sys
 
 from warehouse_mj.cli.argtypes import non_negative_int
-from warehouse_mj.evaluation.episode_set import DENSITIES
-from warehouse_mj.layout.params import PRESETS
+from warehouse_mj.cli.layout import add_layout_option
+from warehouse_mj.densities import DENSITY_NAMES
 
 NO_DISPLAY = "no display: view needs an X display (set DISPLAY, or use `warehouse-mj render` for a video)"
 RESTARTED_MARK = "WAREHOUSE_MJ_VIEW_RESTARTED"  # set in the environment of the command started afresh
@@ -31,13 +31,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=non_negative_int, default=0, help="evaluation seed, as in `eval --seed` (default: 0)"
     )
-    parser.add_argument("--density", choices=DENSITIES, default="high", help="obstacle density (default: %(default)s)")
+    parser.add_argument(
+        "--density", choices=DENSITY_NAMES, default="high", help="obstacle density (default: %(default)s)"
+    )
     parser.add_argument(
         "--episode", type=non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
     )
-    parser.add_argument(
-        "--layout", choices=sorted(PRESETS), default="medium", help="layout preset, as in eval (default: medium)"
-    )
+    add_layout_option(parser, "layout preset, as in eval")
     parser.add_argument(
         "--randomization",
         default="nominal",
