@@ -27,7 +27,7 @@ import numpy as np
 from dm_control.mujoco import Physics, wrapper
 from dm_env import specs
 
-from warehouse_mj.env.interface import NavBatch, NavState, Observation
+from warehouse_mj.interface import NavBatch, NavState, Observation
 from warehouse_mj.policies import Policy
 from warehouse_mj.render.frames import coarsen_floor_grid
 
