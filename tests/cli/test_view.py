@@ -203,7 +203,7 @@ def _environ_of(pid: int) -> dict[str, str]:
     "mujoco_gl",
     [
         "glfw",  # what the viewer draws with, set by the caller
-        "osmesa",  # the offscreen default (MUJOCO_GL unset, no NVIDIA GPU): the command restarts itself with glfw
+        "osmesa",  # the offscreen default (MUJOCO_GL unset, no NVIDIA GPU): the command switches to glfw
     ],
 )
 def test_view_opens_runs_the_episode_and_closes(x_display, tmp_path: Path, mujoco_gl: str):
@@ -219,8 +219,10 @@ def test_view_opens_runs_the_episode_and_closes(x_display, tmp_path: Path, mujoc
     try:
         window = _wait_for_window(x_display, viewer, started + 40)
         viewer_environ = _environ_of(viewer.pid)
-        assert viewer_environ["MUJOCO_GL"] == "glfw"
-        assert (RESTARTED_MARK in viewer_environ) == (mujoco_gl != "glfw")
+        # The command line imports no MuJoCo before the command, so view sets MUJOCO_GL=glfw in its own
+        # process; it starts itself again (RESTARTED_MARK) only where OpenGL was already bound offscreen.
+        if RESTARTED_MARK in viewer_environ:
+            assert viewer_environ["MUJOCO_GL"] == "glfw"
         paused = _wait_for_scene(x_display, window, started + 45)
         paused.save(tmp_path / "paused.png")
         # Space runs the episode (the viewer opens paused); keys go to the window under the pointer
