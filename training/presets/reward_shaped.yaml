@@ -40,6 +40,8 @@ actor:
   activation: elu
   obs_normalization: true
   encoder_channels: [8, 16]
+  encoder_stride: 3                 # 360 beams -> 120 -> 40 positions: the update's cost (bench --train)
+  encoder_pool_bins: 20             # 20 sectors of 18 degrees
   distribution_cfg: {class_name: GaussianDistribution, init_std: 0.6, std_type: log, std_range: [0.05, 1.0]}
 critic:
   class_name: warehouse_mj_train.models:ScanModel
@@ -47,3 +49,5 @@ critic:
   activation: elu
   obs_normalization: true
   encoder_channels: [8, 16]
+  encoder_stride: 3
+  encoder_pool_bins: 20
