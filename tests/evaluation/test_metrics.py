@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import random
 import warnings
 
 import numpy as np
@@ -121,3 +122,15 @@ def test_summarize_rates_means_and_intervals():
         low, hi = high[f"{key}_ci"]
         assert low <= high[key] <= hi
     assert rows[0]["success_rate"] == 1.0 and rows[0]["timeout_rate_ci"][0] == 0.0
+
+
+def test_summaries_do_not_depend_on_the_order_episodes_finished_in():
+    """Workers append records as they finish; the seeded bootstrap must see them in episode order."""
+    rng = np.random.default_rng(5)
+    records = []
+    for k in range(200):
+        record = _record("dwa", "high", "success" if k % 3 else "collision", time_s=float(rng.uniform(10, 30)))
+        records.append({**record, "episode": k, "near_misses": int(rng.integers(0, 6))})
+    shuffled = list(records)
+    random.Random(3).shuffle(shuffled)
+    assert summarize(shuffled) == summarize(records)

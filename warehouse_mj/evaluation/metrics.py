@@ -101,6 +101,9 @@ def summarize(records: Iterable[dict]) -> list[dict]:
         groups.setdefault(key, []).append(record)
     rows = []
     for (policy, randomization, density), group in sorted(groups.items(), key=_row_order):
+        # Episode order, not the order the workers finished in: the seeded bootstrap resamples by
+        # position, so an unsorted group gave intervals that moved in the last digit between runs.
+        group = sorted(group, key=lambda r: (r.get("seed", 0), r.get("episode", 0)))
         n = len(group)
         counts = {o: sum(r["outcome"] == o for r in group) for o in ("success", "collision", "timeout")}
         near = [r["near_misses"] for r in group]
