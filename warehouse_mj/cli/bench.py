@@ -48,32 +48,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the benchmark and print its JSON."""
-    from warehouse_mj.bench import run_bench
-    from warehouse_mj.env.config import EnvConfig
+    """Run the benchmark (the environment's, or with --train the training loop's) and print its JSON."""
     from warehouse_mj.fileio import write_text_atomic
 
-    if args.train:
-        result = _train_benchmark()(preset=args.train_preset, envs=args.envs, iterations=args.iterations)
-        result["settings"]["cpus"] = os.cpu_count()
-        text = json.dumps(result, indent=2)
-        print(text)
-        if args.json is not None:
-            write_text_atomic(args.json, text + "\n")
-        return 0
-
-    config = EnvConfig(
-        layout_preset=args.layout, density=args.density, randomization=args.randomization, threads=args.threads
-    )
-    config.validate("bench")
-    counts = tuple(sorted({1, min(16, args.envs), args.envs}))
-    result = run_bench(config, counts, args.steps, reference_envs=args.envs, processes=args.processes)
+    result = _train_benchmark()(args.train_preset, args.envs, args.iterations) if args.train else _env_benchmark(args)
     result["settings"]["cpus"] = os.cpu_count()
     text = json.dumps(result, indent=2)
     print(text)
     if args.json is not None:
         write_text_atomic(args.json, text + "\n")
     return 0
+
+
+def _env_benchmark(args: argparse.Namespace) -> dict:
+    """env-steps/s at 1, 16 and --envs environments against the no-Python reference."""
+    from warehouse_mj.bench import run_bench
+    from warehouse_mj.env.config import EnvConfig
+
+    config = EnvConfig(
+        layout_preset=args.layout, density=args.density, randomization=args.randomization, threads=args.threads
+    )
+    config.validate("bench")
+    counts = tuple(sorted({1, min(16, args.envs), args.envs}))
+    return run_bench(config, counts, args.steps, reference_envs=args.envs, processes=args.processes)
 
 
 # The training benchmark lives with the training code, which registers it under this entry point

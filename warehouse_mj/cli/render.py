@@ -16,9 +16,8 @@ import re
 import tempfile
 from pathlib import Path
 
-from warehouse_mj.cli.argtypes import non_negative_int, positive_int, positive_seconds
-from warehouse_mj.cli.layout import add_layout_option
-from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.cli.argtypes import positive_int, positive_seconds
+from warehouse_mj.cli.episode_args import add_episode_arguments, episode_base_config
 
 CAMERAS = ("follow", "top")
 _SIZE = re.compile(r"^\s*(\d{1,5})\s*[xX]\s*(\d{1,5})\s*$")
@@ -51,18 +50,7 @@ def _mp4(text: str) -> Path:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``warehouse-mj render``."""
-    parser.add_argument(
-        "--policy", required=True, help="'dwa', a training checkpoint (.pt) or an exported policy (.onnx)"
-    )
-    parser.add_argument(
-        "--seed", type=non_negative_int, required=True, help="evaluation seed: the same episodes as `eval --seed`"
-    )
-    parser.add_argument(
-        "--density", choices=DENSITY_NAMES, default="high", help="obstacle density (default: %(default)s)"
-    )
-    parser.add_argument(
-        "--episode", type=non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
-    )
+    add_episode_arguments(parser, seed_required=True)
     parser.add_argument(
         "--seconds",
         type=positive_seconds,
@@ -91,17 +79,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="draw every Nth lidar beam (default: 2, 180 of 360 rays; 1 draws all at a cost)",
     )
-    parser.add_argument(
-        "--randomization",
-        default="nominal",
-        help="randomization preset or YAML, as in the evaluation (default: nominal)",
-    )
-    parser.add_argument(
-        "--near-miss",
-        default="default",
-        help="near-miss operator preset or YAML: the MSD and event threshold shown (default: default, as eval)",
-    )
-    add_layout_option(parser, "layout preset, as `eval --layout` (small renders faster)")
 
 
 def _check_out(out: Path) -> None:
@@ -129,7 +106,6 @@ def _check_out(out: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Check every argument, run the episode under the policy, write the video and the sheet."""
-    from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.errors import UserError
     from warehouse_mj.policies import load_policy
     from warehouse_mj.render.frames import RenderSettings, default_multisamples, gl_backend
@@ -155,8 +131,7 @@ def run(args: argparse.Namespace) -> int:
     )
     settings.validate()
     eval_episode(args.seed, args.density, args.episode)  # seed, density and number, before the heavy work
-    base = EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss, threads=1)
-    base.validate("render")
+    base = episode_base_config(args)
     robot = load_robot_spec()
     try:
         policy = load_policy(args.policy, 1, robot, 1.0 / base.control_hz)

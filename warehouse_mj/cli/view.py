@@ -15,39 +15,15 @@ import argparse
 import os
 import sys
 
-from warehouse_mj.cli.argtypes import non_negative_int
-from warehouse_mj.cli.layout import add_layout_option
-from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.cli.episode_args import add_episode_arguments, episode_base_config
 
 NO_DISPLAY = "no display: view needs an X display (set DISPLAY, or use `warehouse-mj render` for a video)"
 RESTARTED_MARK = "WAREHOUSE_MJ_VIEW_RESTARTED"  # set in the environment of the command started afresh
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Arguments of ``warehouse-mj view``."""
-    parser.add_argument(
-        "--policy", required=True, help="'dwa', a training checkpoint (.pt) or an exported policy (.onnx)"
-    )
-    parser.add_argument(
-        "--seed", type=non_negative_int, default=0, help="evaluation seed, as in `eval --seed` (default: 0)"
-    )
-    parser.add_argument(
-        "--density", choices=DENSITY_NAMES, default="high", help="obstacle density (default: %(default)s)"
-    )
-    parser.add_argument(
-        "--episode", type=non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
-    )
-    add_layout_option(parser, "layout preset, as in eval")
-    parser.add_argument(
-        "--randomization",
-        default="nominal",
-        help="randomization preset or YAML, as in the evaluation (default: nominal)",
-    )
-    parser.add_argument(
-        "--near-miss",
-        default="default",
-        help="near-miss operator preset or YAML (default: default, as eval)",
-    )
+    """Arguments of ``warehouse-mj view``: the episode, as ``render`` picks it."""
+    add_episode_arguments(parser, seed_required=False)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -71,15 +47,13 @@ def run(args: argparse.Namespace) -> int:
     if problem is not None:
         raise UserError(one_line(f"cannot open a window on the display: {problem}"))
 
-    from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.policies import load_policy
     from warehouse_mj.render.recorder import eval_episode, eval_episode_env
     from warehouse_mj.render.viewer import EpisodeViewerEnv, launch_viewer
     from warehouse_mj.robot import load_robot_spec
 
     episode = eval_episode(args.seed, args.density, args.episode)  # before the heavy work
-    base = EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss, threads=1)
-    base.validate("view")
+    base = episode_base_config(args)
     robot = load_robot_spec()
     try:
         policy = load_policy(args.policy, 1, robot, 1.0 / base.control_hz)

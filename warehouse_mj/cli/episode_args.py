@@ -1,0 +1,47 @@
+"""The options that pick one evaluation episode, shared by ``render`` and ``view``.
+
+Both show the episode ``warehouse-mj eval`` runs for a --seed, --density and --episode number,
+in the environment eval builds (--layout, --randomization, --near-miss): one definition of those
+options and of the environment they make, so the two commands can never pick different episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from warehouse_mj.cli.argtypes import non_negative_int
+from warehouse_mj.cli.layout import add_layout_option
+from warehouse_mj.densities import DENSITY_NAMES
+
+
+def add_episode_arguments(parser: argparse.ArgumentParser, *, seed_required: bool) -> None:
+    """--policy, --seed, --density, --episode, --layout, --randomization and --near-miss."""
+    parser.add_argument(
+        "--policy", required=True, help="'dwa', a training checkpoint (.pt) or an exported policy (.onnx)"
+    )
+    seed_help = "evaluation seed: the same episodes as `eval --seed`" + ("" if seed_required else " (default: 0)")
+    parser.add_argument("--seed", type=non_negative_int, required=seed_required, default=0, help=seed_help)
+    parser.add_argument(
+        "--density", choices=DENSITY_NAMES, default="high", help="obstacle density (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--episode", type=non_negative_int, default=0, metavar="K", help="episode number in the set (default: 0)"
+    )
+    add_layout_option(parser, "layout preset, as `eval --layout`")
+    parser.add_argument(
+        "--randomization", default="nominal", help="randomization preset or YAML, as in eval (default: nominal)"
+    )
+    parser.add_argument(
+        "--near-miss",
+        default="default",
+        help="near-miss operator preset or YAML: the MSD and event threshold (default: default, as eval)",
+    )
+
+
+def episode_base_config(args: argparse.Namespace):
+    """The validated environment config the chosen episode runs in (one MuJoCo thread, as eval's workers)."""
+    from warehouse_mj.env.config import EnvConfig
+
+    base = EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss, threads=1)
+    base.validate(args.command)
+    return base
