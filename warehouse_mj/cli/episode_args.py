@@ -45,3 +45,15 @@ def episode_base_config(args: argparse.Namespace):
     base = EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss, threads=1)
     base.validate(args.command)
     return base
+
+
+def episode_policy(args: argparse.Namespace, base):
+    """The --policy for one environment at the config's control rate; one-line UserError if unloadable."""
+    from warehouse_mj.errors import UserError
+    from warehouse_mj.policies import load_policy
+    from warehouse_mj.robot import load_robot_spec
+
+    try:
+        return load_policy(args.policy, 1, load_robot_spec(), 1.0 / base.control_hz)
+    except ImportError as exc:
+        raise UserError(f"policy {args.policy!r} cannot be loaded here: {exc}") from None

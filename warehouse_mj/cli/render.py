@@ -17,7 +17,7 @@ import tempfile
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import positive_int, positive_seconds
-from warehouse_mj.cli.episode_args import add_episode_arguments, episode_base_config
+from warehouse_mj.cli.episode_args import add_episode_arguments, episode_base_config, episode_policy
 
 CAMERAS = ("follow", "top")
 _SIZE = re.compile(r"^\s*(\d{1,5})\s*[xX]\s*(\d{1,5})\s*$")
@@ -107,7 +107,6 @@ def _check_out(out: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     """Check every argument, run the episode under the policy, write the video and the sheet."""
     from warehouse_mj.errors import UserError
-    from warehouse_mj.policies import load_policy
     from warehouse_mj.render.frames import RenderSettings, default_multisamples, gl_backend
     from warehouse_mj.render.recorder import (
         EpisodeRecorder,
@@ -116,7 +115,6 @@ def run(args: argparse.Namespace) -> int:
         frames_for_seconds,
         record_episode,
     )
-    from warehouse_mj.robot import load_robot_spec
 
     out: Path = args.out
     _check_out(out)
@@ -132,11 +130,7 @@ def run(args: argparse.Namespace) -> int:
     settings.validate()
     eval_episode(args.seed, args.density, args.episode)  # seed, density and number, before the heavy work
     base = episode_base_config(args)
-    robot = load_robot_spec()
-    try:
-        policy = load_policy(args.policy, 1, robot, 1.0 / base.control_hz)
-    except ImportError as exc:
-        raise UserError(f"policy {args.policy!r} cannot be loaded here: {exc}") from None
+    policy = episode_policy(args, base)
     env = eval_episode_env(args.seed, args.density, args.episode, base)
     name = getattr(policy, "name", args.policy)
     title = f"{name} | seed {args.seed} ep {args.episode} | {args.density}"

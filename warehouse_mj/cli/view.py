@@ -15,7 +15,7 @@ import argparse
 import os
 import sys
 
-from warehouse_mj.cli.episode_args import add_episode_arguments, episode_base_config
+from warehouse_mj.cli.episode_args import add_episode_arguments, episode_base_config, episode_policy
 
 NO_DISPLAY = "no display: view needs an X display (set DISPLAY, or use `warehouse-mj render` for a video)"
 RESTARTED_MARK = "WAREHOUSE_MJ_VIEW_RESTARTED"  # set in the environment of the command started afresh
@@ -47,18 +47,12 @@ def run(args: argparse.Namespace) -> int:
     if problem is not None:
         raise UserError(one_line(f"cannot open a window on the display: {problem}"))
 
-    from warehouse_mj.policies import load_policy
     from warehouse_mj.render.recorder import eval_episode, eval_episode_env
     from warehouse_mj.render.viewer import EpisodeViewerEnv, launch_viewer
-    from warehouse_mj.robot import load_robot_spec
 
     episode = eval_episode(args.seed, args.density, args.episode)  # before the heavy work
     base = episode_base_config(args)
-    robot = load_robot_spec()
-    try:
-        policy = load_policy(args.policy, 1, robot, 1.0 / base.control_hz)
-    except ImportError as exc:
-        raise UserError(f"policy {args.policy!r} cannot be loaded here: {exc}") from None
+    policy = episode_policy(args, base)
     name = getattr(policy, "name", args.policy)
     title = f"warehouse-mj view: {name} | seed {args.seed} ep {args.episode} | {args.density}"
 
