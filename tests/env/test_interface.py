@@ -150,3 +150,30 @@ def test_an_evaluation_task_reads_the_interface_alone():
     key = lambda r: r["episode"]  # noqa: E731
     assert sorted(got, key=key) == sorted(expected, key=key)
     assert len(got) == 3
+
+
+def test_evaluation_and_rendering_take_the_parallel_batch_too():
+    spec = EvalSpec(
+        policy="dwa", episodes=2, densities=("low",), randomization="nominal", seed=2, layout_preset="small"
+    )
+    first = episode_set(spec.seed, "low", 1)[0]
+    episodes = tuple(e for e in episode_set(spec.seed, "low", 20) if e.layout_seed == first.layout_seed)
+    config = episode_config(EnvConfig(layout_preset="small", threads=1), first, spec.seed)
+    single = WarehouseNavBatch(config, num_envs=2, auto_reset=False)
+    parallel = ParallelNavBatch(config, num_envs=2, workers=2, auto_reset=False)
+    try:
+        expected = run_episodes(single, DWAPolicy(single.robot, 2, single.control_period_s), spec, episodes)
+        got = run_episodes(parallel, DWAPolicy(parallel.robot, 2, parallel.control_period_s), spec, episodes)
+        assert got == expected and len(got) == 2
+        one = ParallelNavBatch(config, num_envs=1, workers=1, auto_reset=False)
+        try:
+            one.reset_envs(np.array([0]), np.array([episodes[0].episode_index]))
+            recorder = EpisodeRecorder(one, DWAPolicy(one.robot, 1, one.control_period_s), RenderSettings(160, 120))
+            frames = list(recorder.frames(max_frames=3))
+            recorder.close()
+            assert len(frames) == 3 and frames[0].shape == (120, 160, 3) and frames[0].std() > 0
+        finally:
+            one.close()
+    finally:
+        single.close()
+        parallel.close()
