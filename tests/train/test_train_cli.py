@@ -108,6 +108,10 @@ def test_resume_refuses_a_folder_made_with_other_settings(tmp_path):
             lambda tmp: ["--preset", str(_small_preset(tmp)), "--resume", "--out", str(_corrupt_run(tmp))],
             "not a loadable PyTorch checkpoint",
         ),
+        (
+            lambda tmp: ["--preset", str(_small_preset(tmp)), "--resume", "--out", str(_foreign_run(tmp))],
+            "not a warehouse-mj policy checkpoint",
+        ),
         (lambda tmp: ["--out", str(_under_a_file(tmp))], "cannot write the run folder"),
     ],
 )
@@ -126,6 +130,15 @@ def _corrupt_run(tmp: Path) -> Path:
     run = tmp / "corrupt"
     _run("train", "--preset", str(_small_preset(tmp)), "--iterations", "1", "--out", str(run), *SMALL)
     (run / "model_0.pt").write_bytes(b"not a checkpoint")
+    return run
+
+
+def _foreign_run(tmp: Path) -> Path:
+    """A run whose newest checkpoint is a torch file of someone else's (no warehouse-mj metadata)."""
+    import torch
+
+    run = _corrupt_run(tmp)
+    torch.save({"model_state_dict": {"w": torch.zeros(2)}, "iter": 7}, run / "model_7.pt")
     return run
 
 
