@@ -1,0 +1,53 @@
+"""A run's learning curve from its ``progress.jsonl``: success, collision and near-misses against minutes and env steps.
+
+Reads the per-iteration lines ``warehouse-mj train`` writes and prints, at every ``--every``
+minutes of training wall time, the rolling figures (the last 200 finished episodes), lambda and
+the env steps so far, as a markdown table (``--json`` for JSON instead).
+
+    .venv/bin/python tools/learning_curve.py runs/NAME [--every 2] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def curve(run_dir: Path, every_min: float) -> list[dict]:
+    """One row per ``every_min`` minutes: the last iteration logged by then."""
+    lines = [json.loads(line) for line in (run_dir / "progress.jsonl").read_text().splitlines() if line.strip()]
+    rows, mark = [], every_min
+    for line, following in zip(lines, [*lines[1:], None], strict=True):
+        if following is None or following["minutes"] > mark:
+            if line["minutes"] >= mark - every_min:
+                rows.append(line)
+            while following is not None and following["minutes"] > mark:
+                mark += every_min
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path)
+    parser.add_argument("--every", type=float, default=2.0, help="minutes between rows (default 2)")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    rows = curve(args.run, args.every)
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return
+    print(
+        "| minutes | iteration | env steps | success % | collision % | near-misses / episode | lambda | env-steps/s |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(
+            f"| {r['minutes']:.1f} | {r['iteration']} | {r['env_steps'] / 1e6:.2f}M | {100 * r['rolling/success']:.1f} "
+            f"| {100 * r['rolling/collision']:.1f} | {r['rolling/near_misses']:.2f} | {r['near_miss/lambda']:.2f} "
+            f"| {r['perf/env_steps_per_s']:.0f} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
