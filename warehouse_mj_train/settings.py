@@ -109,6 +109,8 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     from warehouse_mj_train.ppo import MODES
     from warehouse_mj_train.schedule import LambdaSchedule
 
+    if advantage.get("mode") is False:
+        raise UserError(f'{source}: near_miss_advantage.mode: write "off" in quotes (YAML reads a bare off as false)')
     if advantage.get("mode", "step") not in MODES:
         raise UserError(
             f"{source}: near_miss_advantage.mode must be one of {', '.join(MODES)}, got {advantage['mode']!r}"

@@ -23,7 +23,7 @@ near_miss_advantage:
     window: 200                     # finished episodes in the rolling rate
     max_step: 0.05                  # lambda rises at most this much per iteration
 ppo:
-  num_learning_epochs: 5
+  num_learning_epochs: 4            # 4, not rsl-rl's 5: 20% less update (bench --train), same learning per sample (A/B in docs/results/near_miss_curve.md)
   num_mini_batches: 4
   clip_param: 0.2
   gamma: 0.99

@@ -15,7 +15,7 @@ iterations: 1500                    # the default budget
 torch_threads: 2
 seed: 0
 near_miss_advantage:
-  mode: off                         # the penalty acts through the reward instead
+  mode: "off"                        # the penalty acts through the reward instead
   lambda_schedule:
     lambda_min: 0.0
     lambda_max: 0.0
@@ -23,7 +23,7 @@ near_miss_advantage:
     window: 200                     # finished episodes in the rolling rate
     max_step: 0.05                  # lambda rises at most this much per iteration
 ppo:
-  num_learning_epochs: 5
+  num_learning_epochs: 4            # 4, not rsl-rl's 5: 20% less update (bench --train), same learning per sample (A/B in docs/results/near_miss_curve.md)
   num_mini_batches: 4
   clip_param: 0.2
   gamma: 0.99

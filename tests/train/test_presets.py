@@ -1,0 +1,48 @@
+"""The shipped training presets load through the one preset loader, and say what they are."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from warehouse_mj.errors import UserError
+from warehouse_mj_train.presets import PRESETS_DIR, TRAINING, load_training_preset
+from warehouse_mj_train.settings import rsl_rl_config
+
+
+@pytest.mark.parametrize(
+    "name, mode, reward_weight",
+    [("near_miss", "step", 0.0), ("binary", "off", 0.0), ("reward_shaped", "off", 0.5)],
+)
+def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
+    assert name in TRAINING.names()
+    settings = load_training_preset(name)
+    assert settings["preset"] == name
+    assert settings["near_miss_advantage"]["mode"] == mode
+    assert settings["env"]["near_miss_reward_weight"] == reward_weight
+    assert settings["actor"]["range_max_m"] == 12.0  # filled from the robot's MJCF
+    cfg = rsl_rl_config(settings)
+    assert cfg["algorithm"]["class_name"] == "warehouse_mj_train.ppo:NearMissPPO"
+    if mode == "off":
+        assert cfg["algorithm"]["lambda_schedule"]["lambda_max"] == 0.0
+
+
+def test_the_presets_differ_only_in_the_near_miss_term():
+    near_miss, binary = (yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in ("near_miss", "binary"))
+    for key in ("env", "envs", "rollout_steps", "iterations", "ppo", "actor", "critic"):
+        assert near_miss[key] == binary[key], key
+
+
+def test_overrides_and_yaml_s_bare_off(tmp_path):
+    settings = load_training_preset("near_miss", envs=8, iterations=3, seed=4, randomization="nominal")
+    assert (settings["envs"], settings["iterations"], settings["seed"]) == (8, 3, 4)
+    assert settings["env"]["randomization"] == "nominal"
+    text = (PRESETS_DIR / "binary.yaml").read_text().replace('mode: "off"', "mode: off")
+    (tmp_path / "bare.yaml").write_text(text)
+    with pytest.raises(UserError, match='write "off" in quotes'):
+        load_training_preset(str(tmp_path / "bare.yaml"))
+    contradicting = yaml.safe_load((PRESETS_DIR / "near_miss.yaml").read_text())
+    contradicting["actor"]["range_max_m"] = 10.0
+    (tmp_path / "range.yaml").write_text(yaml.safe_dump(contradicting))
+    with pytest.raises(UserError, match="range_max_m"):
+        load_training_preset(str(tmp_path / "range.yaml"))
