@@ -90,7 +90,7 @@ def build_scene_spec(layout: Layout, robot: RobotSpec, options: SceneOptions) ->
     period = options.control_period_s
     timestep = spec.option.timestep
     # Periodic sensors are scheduled half a step before the start of a control period's last
-    # physics step, the latest state a control step can read (see env.batched.SENSOR_PIPELINE_STEPS).
+    # physics step, the latest state a control step can read (see env.world.SENSOR_PIPELINE_STEPS).
     phase = -1.5 * timestep
     for sensor in spec.sensors:
         if sensor.type == mujoco.mjtSensor.mjSENS_RANGEFINDER:
