@@ -12,30 +12,20 @@ import argparse
 import math
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import non_negative_int, positive_int
+
 HELP = "train a policy with PPO and the near-miss advantage (presets: near_miss, binary, reward_shaped)"
-
-
-def _positive_int(text: str) -> int:
-    from warehouse_mj.cli.argtypes import positive_int
-
-    return positive_int(text)
-
-
-def _non_negative_int(text: str) -> int:
-    from warehouse_mj.cli.argtypes import non_negative_int
-
-    return non_negative_int(text)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``warehouse-mj train``."""
     parser.add_argument("--preset", default="near_miss", help="training preset name or YAML file (default: near_miss)")
     parser.add_argument("--randomization", help="randomization preset or YAML (default: the preset's)")
-    parser.add_argument("--envs", type=_positive_int, help="environments stepped together (default: the preset's)")
-    parser.add_argument("--iterations", type=_positive_int, help="total PPO iterations (default: the preset's budget)")
-    parser.add_argument("--seed", type=_non_negative_int, help="training seed (default: the preset's, 0)")
+    parser.add_argument("--envs", type=positive_int, help="environments stepped together (default: the preset's)")
+    parser.add_argument("--iterations", type=positive_int, help="total PPO iterations (default: the preset's budget)")
+    parser.add_argument("--seed", type=non_negative_int, help="training seed (default: the preset's, 0)")
     parser.add_argument(
-        "--checkpoint-every", type=_positive_int, default=50, help="iterations between checkpoints (default: 50)"
+        "--checkpoint-every", type=positive_int, default=50, help="iterations between checkpoints (default: 50)"
     )
     parser.add_argument("--resume", action="store_true", help="continue the run in --out from its newest checkpoint")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="run folder (checkpoints, logs, ONNX)")

@@ -238,9 +238,8 @@ class Trainer:
 
         alg = self.alg
         state = alg.save()
-        actor_state = state.pop("actor_state_dict")
-        del actor_state
-        state.pop("critic_state_dict")
+        # the actor and critic weights are written by save_policy_checkpoint itself, with the metadata
+        del state["actor_state_dict"], state["critic_state_dict"]
         state["trainer_state"] = {"episodes_started": int(self.episodes_started)}
         obs = self.env.get_observations()
         shapes = {group: list(obs[group].shape[1:]) for group in OBS_GROUPS}
