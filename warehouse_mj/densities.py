@@ -1,4 +1,4 @@
-"""The obstacle densities: one table, whose order is the order densities are listed and reported in.
+"""The obstacle densities and people's behaviours: the tables experiments vary, in report order.
 
 Experiments vary the density systematically, so every count is derived from the layout and
 this table, never typed in by hand (``warehouse_mj.obstacles.density.obstacle_counts`` does the
@@ -14,6 +14,19 @@ of free floor (``Layout.free_floor_area_m2``):
     high      2.0 (a busy shift)        1 per track, +1 on the      in 34 % of the aisles
                                         first track                 (about one in three)
     ========  ========================  ==========================  =========================
+
+Each row also sets the share of people who are attentive under the default ``mixed`` behaviour
+(they notice a robot in view and give way; the others are distracted): three in four at every
+density, an assumption for a trained workforce in which some people are always busy carrying,
+picking or scanning. ``people_attentive_fraction`` turns a behaviour name into the share:
+
+    ==========  =====================================================
+    behaviour   attentive share
+    ==========  =====================================================
+    mixed       the density's (0.75), the default
+    oblivious   0: nobody reacts (the paper's worst case, the old behaviour)
+    attentive   1: everybody reacts
+    ==========  =====================================================
 
 "Aisles" are the layout's narrow aisles (``Aisle.kind == "aisle"``), where debris is placed.
 Every count is rounded to the nearest integer (halves up). The values are placeholders to be
@@ -38,6 +51,7 @@ class Density:
     agvs_per_track: int
     extra_agvs_on_first_track: int
     debris_aisle_fraction: float
+    mixed_attentive_fraction: float = 0.75  # share of attentive people under the "mixed" behaviour
 
 
 DENSITIES: dict[str, Density] = {
@@ -53,4 +67,30 @@ DENSITIES: dict[str, Density] = {
 # The names, sparsest first: command-line choices, the evaluation's density check, report order.
 DENSITY_NAMES: tuple[str, ...] = tuple(DENSITIES)
 
-__all__ = ["DENSITIES", "DENSITY_NAMES", "Density"]
+# People's behaviours, the default first: command-line choices and report order.
+PEOPLE_BEHAVIOURS: tuple[str, ...] = ("mixed", "oblivious", "attentive")
+DEFAULT_PEOPLE_BEHAVIOUR = PEOPLE_BEHAVIOURS[0]
+
+
+def people_attentive_fraction(behaviour: str, density: str) -> float:
+    """The share of attentive people of a behaviour at a density (see the module docstring).
+
+    Raises KeyError on an unknown name; callers turn it into their one-line error.
+    """
+    if behaviour not in PEOPLE_BEHAVIOURS:
+        raise KeyError(behaviour)
+    if behaviour == "oblivious":
+        return 0.0
+    if behaviour == "attentive":
+        return 1.0
+    return DENSITIES[density].mixed_attentive_fraction
+
+
+__all__ = [
+    "DEFAULT_PEOPLE_BEHAVIOUR",
+    "DENSITIES",
+    "DENSITY_NAMES",
+    "PEOPLE_BEHAVIOURS",
+    "Density",
+    "people_attentive_fraction",
+]

@@ -65,6 +65,20 @@ class NavState:
                 value.flags.writeable = False
 
 
+@dataclass(frozen=True)
+class PeopleAwareness:
+    """One environment's people and the robot, in the people's mocap order: (P,) bool arrays.
+
+    ``attentive``: drawn attentive this episode (the others are distracted and never react);
+    ``noticed``: has seen the robot for their reaction time and keeps it in mind; ``giving_way``:
+    stepping aside, walking round or stopping for the robot this step.
+    """
+
+    attentive: np.ndarray
+    noticed: np.ndarray
+    giving_way: np.ndarray
+
+
 @runtime_checkable
 class NavBatch(Protocol):
     """N navigation environments stepped together: the interface every consumer reads.
@@ -121,6 +135,10 @@ class NavBatch(Protocol):
 
     def physics_state(self, env: int) -> np.ndarray:
         """Environment ``env``'s full physics state (``mujoco.mjtState.mjSTATE_FULLPHYSICS``)."""
+        ...
+
+    def people_awareness(self, env: int) -> PeopleAwareness:
+        """Which of environment ``env``'s people are attentive, have noticed the robot, give way now."""
         ...
 
     def close(self) -> None:

@@ -22,8 +22,14 @@ from warehouse_mj.layout.mjcf import STRUCTURE_BODY, build_spec
 from warehouse_mj.layout.types import Layout
 from warehouse_mj.robot import RobotSpec
 
+# mjtConDataField bits of a contact sensor's data: the number of contacts found, and their normal
+_CONTACT_FOUND = 1 << int(mujoco.mjtConDataField.mjCONDATA_FOUND)
+_CONTACT_NORMAL = 1 << int(mujoco.mjtConDataField.mjCONDATA_NORMAL)
 PARK_Z_M = -20.0  # unused obstacle slots wait far under the floor, out of every ray and contact
-PERSON_RGBA = (1.0, 0.82, 0.1, 1.0)  # hi-vis vest
+PERSON_RGBA = (1.0, 0.82, 0.1, 1.0)  # hi-vis vest: an attentive person who has not noticed the robot yet
+# Renderers repaint people by their state (render/people.py): these two are theirs.
+NOTICED_PERSON_RGBA = (0.15, 0.8, 0.3, 1.0)  # green: has noticed the robot (and gives way when in its path)
+DISTRACTED_PERSON_RGBA = (0.62, 0.3, 0.85, 1.0)  # purple: never reacts to the robot
 AGV_RGBA = (0.85, 0.2, 0.15, 1.0)
 DEBRIS_RGBA = (0.66, 0.5, 0.32, 1.0)  # cardboard
 
@@ -61,6 +67,7 @@ class SceneIndex:
     wheel_vel_adr: np.ndarray  # (2,)
     bumper_adr: int
     clearance_adr: np.ndarray  # (1 + people + agvs + debris,) distance sensors: structure first
+    touch_adr: np.ndarray  # (1 + people + agvs + debris,) contact sensors, same order: found, then normal (3)
     people_mocap: np.ndarray  # (P,) mocap ids
     agv_mocap: np.ndarray  # (A,)
     debris_mocap: np.ndarray  # (D,)
@@ -148,6 +155,18 @@ def build_scene_spec(layout: Layout, robot: RobotSpec, options: SceneOptions) ->
         )
         sensor.nsample = 1
         sensor.interval = [period, phase]
+    for body_name in [STRUCTURE_BODY, *obstacle_bodies]:
+        # What the bumper touched: one contact sensor per body it can touch, evaluated every
+        # physics step like the bumper; the normal (chassis towards the body) gives the closing speed.
+        sensor = spec.add_sensor(
+            name=f"touch_{body_name}",
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=mujoco.mjtObj.mjOBJ_GEOM,
+            objname=assets.CHASSIS_GEOM,
+            reftype=mujoco.mjtObj.mjOBJ_BODY,
+            refname=body_name,
+        )
+        sensor.intprm = [_CONTACT_FOUND | _CONTACT_NORMAL, 0, 1]  # data "found normal", one contact
     return spec
 
 
@@ -182,6 +201,7 @@ def index_scene(model: mujoco.MjModel, robot: RobotSpec, options: SceneOptions) 
         wheel_vel_adr=np.array([adr(assets.LEFT_WHEEL_VEL_SENSOR), adr(assets.RIGHT_WHEEL_VEL_SENSOR)]),
         bumper_adr=adr(assets.BUMPER_SENSOR),
         clearance_adr=np.array([adr(f"clearance_{b}") for b in body_names]),
+        touch_adr=np.array([adr(f"touch_{b}") for b in body_names]),
         people_mocap=mocap("person", options.people),
         agv_mocap=mocap("agv", options.agvs),
         debris_mocap=mocap("debris", options.debris),

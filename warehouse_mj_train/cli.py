@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import non_negative_int, positive_int
+from warehouse_mj.densities import PEOPLE_BEHAVIOURS
 
 HELP = "train a policy with PPO and the near-miss advantage (presets: near_miss, binary, reward_shaped)"
 
@@ -21,6 +22,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``warehouse-mj train``."""
     parser.add_argument("--preset", default="near_miss", help="training preset name or YAML file (default: near_miss)")
     parser.add_argument("--randomization", help="randomization preset or YAML (default: the preset's)")
+    parser.add_argument(
+        "--people",
+        choices=PEOPLE_BEHAVIOURS,
+        help="how people react to the robot (default: the preset's, else mixed: three in four attentive)",
+    )
     parser.add_argument("--envs", type=positive_int, help="environments stepped together (default: the preset's)")
     parser.add_argument("--iterations", type=positive_int, help="total PPO iterations (default: the preset's budget)")
     parser.add_argument("--seed", type=non_negative_int, help="training seed (default: the preset's, 0)")
@@ -41,7 +47,12 @@ def run(args: argparse.Namespace) -> int:
     from warehouse_mj_train.trainer import ONNX_FILE, Trainer
 
     settings = load_training_preset(
-        args.preset, randomization=args.randomization, envs=args.envs, iterations=args.iterations, seed=args.seed
+        args.preset,
+        randomization=args.randomization,
+        people=args.people,
+        envs=args.envs,
+        iterations=args.iterations,
+        seed=args.seed,
     )
     trainer = Trainer(settings, args.out, resume=args.resume)
     total = settings["iterations"]

@@ -29,6 +29,7 @@ _METHODS = (
     "observation",
     "state",
     "route_m",
+    "people_awareness",
     "physics_model",
     "physics_state",
     "close",

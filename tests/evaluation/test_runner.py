@@ -126,7 +126,7 @@ def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted)
     assert row["success_rate"] == pytest.approx(np.mean([r["outcome"] == "success" for r in records]))
     assert row["near_misses_per_episode"] == pytest.approx(np.mean([r["near_misses"] for r in records]))
     table = (out / "table.md").read_text()
-    assert "| fast | nominal | 6 |" in table
+    assert "| fast | nominal | mixed | 6 |" in table
     for plot in (
         "success_rate_vs_density.png",
         "collision_rate_vs_density.png",
@@ -239,7 +239,8 @@ def test_the_near_miss_preset_reaches_every_worker_environment(tmp_path, scripte
     asked = []
 
     def recording(**options):
-        asked.append(options.get("near_miss"))
+        if "threads" in options:  # a worker's environment (the fingerprint builds a default config too)
+            asked.append(options.get("near_miss"))
         return EnvConfig(**options)
 
     monkeypatch.setattr(runner, "EnvConfig", recording)

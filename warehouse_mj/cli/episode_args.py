@@ -1,7 +1,7 @@
 """The options that pick one evaluation episode, shared by ``render`` and ``view``.
 
 Both show the episode ``warehouse-mj eval`` runs for a --seed, --density and --episode number,
-in the environment eval builds (--layout, --randomization, --near-miss): one definition of those
+in the environment eval builds (--layout, --randomization, --near-miss, --people): one definition of those
 options and of the environment they make, so the two commands can never pick different episodes.
 """
 
@@ -11,11 +11,11 @@ import argparse
 
 from warehouse_mj.cli.argtypes import non_negative_int
 from warehouse_mj.cli.layout import add_layout_option
-from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR, DENSITY_NAMES, PEOPLE_BEHAVIOURS
 
 
 def add_episode_arguments(parser: argparse.ArgumentParser, *, seed_required: bool) -> None:
-    """--policy, --seed, --density, --episode, --layout, --randomization and --near-miss."""
+    """--policy, --seed, --density, --episode, --layout, --randomization, --near-miss and --people."""
     parser.add_argument(
         "--policy", required=True, help="'dwa', a training checkpoint (.pt) or an exported policy (.onnx)"
     )
@@ -36,13 +36,31 @@ def add_episode_arguments(parser: argparse.ArgumentParser, *, seed_required: boo
         default="default",
         help="near-miss operator preset or YAML: the MSD and event threshold (default: default, as eval)",
     )
+    add_people_option(parser)
+
+
+def add_people_option(parser: argparse.ArgumentParser) -> None:
+    """--people: how the simulated people react to the robot (eval, render, view)."""
+    parser.add_argument(
+        "--people",
+        choices=PEOPLE_BEHAVIOURS,
+        default=DEFAULT_PEOPLE_BEHAVIOUR,
+        help="how people react to the robot: mixed (three in four attentive), oblivious (nobody reacts, "
+        "the worst case) or attentive (everybody) (default: %(default)s)",
+    )
 
 
 def episode_base_config(args: argparse.Namespace):
     """The validated environment config the chosen episode runs in (one MuJoCo thread, as eval's workers)."""
     from warehouse_mj.env.config import EnvConfig
 
-    base = EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss, threads=1)
+    base = EnvConfig(
+        layout_preset=args.layout,
+        randomization=args.randomization,
+        near_miss=args.near_miss,
+        people_behaviour=args.people,
+        threads=1,
+    )
     base.validate(args.command)
     return base
 

@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import choice_list, non_negative_int, positive_int
+from warehouse_mj.cli.episode_args import add_people_option
 from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
 from warehouse_mj.presets import NEAR_MISS, RANDOMIZATION
@@ -38,6 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"near-miss operator preset ({', '.join(NEAR_MISS.names())}) or YAML file: the event threshold "
         "the near-miss counts use (default: %(default)s)",
     )
+    add_people_option(parser)
     parser.add_argument("--seed", type=non_negative_int, default=0, help="evaluation seed (default: %(default)s)")
     parser.add_argument("--resume", action="store_true", help="finish an interrupted run in --out")
     parser.add_argument(
@@ -77,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         layout_preset=args.layout,
         near_miss=args.near_miss,
+        people=args.people,
         envs_per_worker=args.envs_per_worker,
     )
     import time
@@ -101,5 +104,10 @@ def _check_inputs(args: argparse.Namespace) -> None:
 
     RandomizationPreset.load(args.randomization)
     NearMissConfig.load(args.near_miss)
-    EnvConfig(layout_preset=args.layout, randomization=args.randomization, near_miss=args.near_miss).validate("eval")
+    EnvConfig(
+        layout_preset=args.layout,
+        randomization=args.randomization,
+        near_miss=args.near_miss,
+        people_behaviour=args.people,
+    ).validate("eval")
     load_policy(args.policy, 1, load_robot_spec(), 0.1)

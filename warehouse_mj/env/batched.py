@@ -27,7 +27,7 @@ from warehouse_mj.env.rewards import RewardContext, compute_rewards
 from warehouse_mj.env.world import PhysicsWorld, load_layouts, route_mujoco_warnings
 from warehouse_mj.errors import UserError
 from warehouse_mj.geometry import wrap_angle, yaw_of
-from warehouse_mj.interface import ActionSpace, NavState, Observation, StepResult
+from warehouse_mj.interface import ActionSpace, NavState, Observation, PeopleAwareness, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonitor, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK, normalize_scan, write_proprio
 from warehouse_mj.obstacles import obstacle_counts
@@ -136,6 +136,8 @@ class WarehouseNavBatch(ActionSpace):
         self.timeout_s = np.zeros(n)
         self.episode_index = np.full(n, -1, dtype=np.int64)
         self.plans: list[EpisodePlan | None] = [None] * n
+        self.collisions: list[dict | None] = [None] * n  # what the robot hit, while its episode lasts
+        self.attentive_fraction = config.people_attentive_fraction()
         self.draws: list[dict[str, float]] = [{} for _ in range(n)]
         self.xy = np.zeros((n, 2))
         self.yaw = np.zeros(n)
@@ -185,6 +187,8 @@ class WarehouseNavBatch(ActionSpace):
                 self.noise_rng.seed(mine, keys)
             if self.dropout_rng is not None:
                 self.dropout_rng.seed(mine, [p.step_key(seed, "lidar_dropout") for p in plans])
+        for env in ids:
+            self.collisions[env] = None
         self.monitor.reset(ids)
         self.events.reset(ids)
         self.stats.reset(ids)
@@ -271,6 +275,10 @@ class WarehouseNavBatch(ActionSpace):
             c, f = world.advance(wheels[world.env_ids])
             collided[world.env_ids] = c
             faulted[world.env_ids] = f
+            hit = np.flatnonzero(c)
+            if len(hit):
+                for env, contact in zip(world.env_ids[hit], world.attribute_contacts(hit), strict=True):
+                    self.collisions[env] = contact
         prev_xy = self.xy.copy()
         self._read_sensors()
         scan = self._normalized_scan(self.ranges_m)
@@ -355,6 +363,9 @@ class WarehouseNavBatch(ActionSpace):
                     "start": plan.start.name,
                     "goal": plan.goal.name,
                     "randomization": dict(self.draws[env]),
+                    "people_behaviour": self.config.people_behaviour,
+                    "attentive_fraction": self.attentive_fraction,
+                    "collision": self.collisions[env] if collided[env] else None,
                 }
             )
         return out
@@ -400,6 +411,17 @@ class WarehouseNavBatch(ActionSpace):
     def physics_state(self, env: int) -> np.ndarray:
         """Environment ``env``'s full physics state (``mujoco.mjtState.mjSTATE_FULLPHYSICS``)."""
         return self.worlds[self.world_of_env[env]].full_state(int(self.local_of_env[env]))
+
+    def people_awareness(self, env: int) -> PeopleAwareness:
+        """Which of environment ``env``'s people are attentive, have noticed the robot and give way now."""
+        self._plan(env)
+        people = self.worlds[self.world_of_env[env]].people
+        local = int(self.local_of_env[env])
+        return PeopleAwareness(
+            attentive=people.attentive[local].copy(),
+            noticed=people.noticed[local].copy(),
+            giving_way=people.giving_way[local].copy(),
+        )
 
     def scene_summary(self) -> dict:
         """Obstacle counts and model sizes of the first layout's scene (what a benchmark reports)."""

@@ -8,10 +8,15 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from warehouse_mj import validation
+from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR, DENSITIES, PEOPLE_BEHAVIOURS, people_attentive_fraction
 from warehouse_mj.errors import UserError
 from warehouse_mj.presets import ENVIRONMENT, load_preset
+
+if TYPE_CHECKING:
+    from warehouse_mj.obstacles.people import PeopleConfig
 
 DEFAULT_REWARD_WEIGHTS = {
     "progress": 1.0,  # per metre of route distance gained
@@ -44,6 +49,13 @@ class EnvConfig:
     spawn_keepout_m: float = 1.5  # no obstacle spawns this close to the start or goal
     reward_weights: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_REWARD_WEIGHTS))
     near_miss_reward_weight: float = 0.0  # > 0: the reward-shaped variant subtracts weight x P_t
+    people_behaviour: str = DEFAULT_PEOPLE_BEHAVIOUR  # mixed, oblivious or attentive (warehouse_mj.densities)
+    attentive_fraction: float | None = None  # an explicit share of attentive people overrides the behaviour's
+    people_settings: dict[str, Any] = field(default_factory=dict)  # PeopleConfig fields to change (gait, attention)
+    # Collision attribution: the robot counts as standing when its ground-truth speed stayed below
+    # standing_speed_mps for the standing_time_s before contact (the other came to it).
+    standing_speed_mps: float = 0.1
+    standing_time_s: float = 0.5
     threads: int = 0  # MuJoCo batch threads (0: all CPUs)
 
     @classmethod
@@ -89,8 +101,33 @@ class EnvConfig:
             if getattr(self, name) is not None:
                 validation.count(getattr(self, name), name, source)
         validation.count(self.threads, "threads", source)
+        for name in ("standing_speed_mps", "standing_time_s"):
+            validation.non_negative(getattr(self, name), name, source)
+        if self.people_behaviour not in PEOPLE_BEHAVIOURS:
+            choices = ", ".join(PEOPLE_BEHAVIOURS)
+            raise UserError(f"{source}: unknown people behaviour {self.people_behaviour!r}; choose one of {choices}")
+        if self.attentive_fraction is not None:
+            validation.bounded(self.attentive_fraction, "attentive_fraction", source, low=0.0, high=1.0)
+        self.people_config(source)
         unknown = sorted(set(self.reward_weights) - set(DEFAULT_REWARD_WEIGHTS))
         if unknown:
             raise UserError(f"{source}: unknown reward term {unknown[0]!r}; terms: {', '.join(DEFAULT_REWARD_WEIGHTS)}")
         for name, weight in self.reward_weights.items():
             validation.finite_number(weight, f"reward weight {name}", source)
+
+    def people_config(self, source: str = "config") -> PeopleConfig:
+        """The people's gait and attention: the defaults with ``people_settings`` applied."""
+        from warehouse_mj.obstacles.people import PeopleConfig  # numba and OpenCV: only when asked
+
+        return PeopleConfig.from_dict(self.people_settings, f"{source}: people_settings")
+
+    def people_attentive_fraction(self) -> float:
+        """The share of attentive people: ``attentive_fraction`` if set, else the behaviour's at this density."""
+        if self.attentive_fraction is not None:
+            return float(self.attentive_fraction)
+        try:
+            return people_attentive_fraction(self.people_behaviour, self.density)
+        except KeyError:
+            raise UserError(
+                f"unknown obstacle density {self.density!r}; choose one of {', '.join(DENSITIES)}"
+            ) from None

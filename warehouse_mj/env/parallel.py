@@ -28,7 +28,7 @@ import numpy as np
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
-from warehouse_mj.interface import ActionSpace, NavState, Observation, StepResult
+from warehouse_mj.interface import ActionSpace, NavState, Observation, PeopleAwareness, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 from warehouse_mj.robot import load_robot_spec
@@ -118,7 +118,7 @@ def _worker(
                 env.reset_envs(local_ids, episode_indices)
                 publish()
                 conn.send(("ok", None))
-            elif command in ("state", "route_m", "physics_model", "physics_state"):
+            elif command in ("state", "route_m", "physics_model", "physics_state", "people_awareness"):
                 conn.send(("ok", getattr(env, command)(*arguments)))
             elif command == "step":
                 _, reward, terminated, truncated, info = env.step(views["actions"][rows].copy())
@@ -252,6 +252,10 @@ class ParallelNavBatch(ActionSpace):
     def physics_state(self, env: int) -> np.ndarray:
         """Environment ``env``'s full physics state (``mujoco.mjtState.mjSTATE_FULLPHYSICS``)."""
         return self._ask("physics_state", env)
+
+    def people_awareness(self, env: int) -> PeopleAwareness:
+        """Which of environment ``env``'s people are attentive, have noticed the robot, give way now."""
+        return self._ask("people_awareness", env)
 
     def step(self, actions: np.ndarray) -> StepResult:
         """Advance every environment one control period (see WarehouseNavBatch.step)."""

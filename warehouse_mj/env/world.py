@@ -29,7 +29,6 @@ from warehouse_mj.obstacles import (
     Debris,
     DebrisConfig,
     ObstacleCounts,
-    PeopleConfig,
     PeopleSim,
     place_debris,
 )
@@ -51,6 +50,9 @@ _FAULT_WARNINGS = np.array(
 # least this many physics steps (10 ms) old, as on a real robot's sensor pipeline. The lidar's
 # randomized latency is floored at it; the ground-truth clearance sensors are read the same way.
 SENSOR_PIPELINE_STEPS = 1
+# What the robot can touch, as collision attribution names it: the layout's fixed structure
+# (racks, walls, stations) is "static".
+CONTACT_KINDS = ("person", "agv", "debris", "static", "unknown")
 _ROLLOUT_SPEC = int(
     mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS | mujoco.mjtState.mjSTATE_MOCAP_QUAT
 )
@@ -95,7 +97,7 @@ class PhysicsWorld:
         n = len(env_ids)
         self.n = n
         self.counts = counts
-        self.people_cfg = PeopleConfig()
+        self.people_cfg = config.people_config()
         self.agv_cfg = AGVConfig()
         self.debris_cfg = DebrisConfig()
         timestep = load_robot_timestep()
@@ -158,7 +160,15 @@ class PhysicsWorld:
         # rollout controls: static debris slots keep whatever pose a reset wrote
         self.controls = _RolloutControls(n, self.substeps, self.model)
         self.record = {"sensordata": np.empty((n, self.substeps, self.model.nsensordata))}
-        self.people = PeopleSim(layout, n, counts.people, self.people_cfg, control_period_s)
+        self.people = PeopleSim(
+            layout,
+            n,
+            counts.people,
+            self.people_cfg,
+            control_period_s,
+            attentive_fraction=config.people_attentive_fraction(),
+            robot_radius_m=robot.circumscribed_radius_m,
+        )
         self.agvs = AGVSim(layout, n, counts.agvs_per_track, self.agv_cfg, control_period_s)
         self.people_rng = BatchRNG(n)
         self.agv_rng = BatchRNG(n)
@@ -174,6 +184,21 @@ class PhysicsWorld:
             robot.max_linear_speed_mps,
         )
         self.warning_counts = np.zeros((n, len(_FAULT_WARNINGS)), dtype=np.int64)
+        # Collision attribution: the robot's ground-truth motion at the start of the period, and
+        # how long it has been standing (below standing_speed_mps, sampled every control step).
+        self.control_period_s = control_period_s
+        self.standing_speed_mps = config.standing_speed_mps
+        self.standing_time_s = config.standing_time_s
+        self.robot_xy = np.zeros((n, 2))
+        self.robot_velocity_xy = np.zeros((n, 2))
+        self.standing_s = np.full(n, np.inf)
+        self.touch_kinds = np.array(
+            [CONTACT_KINDS.index("static")]
+            + [CONTACT_KINDS.index("person")] * counts.people
+            + [CONTACT_KINDS.index("agv")] * agvs
+            + [CONTACT_KINDS.index("debris")] * counts.debris
+        )
+        self.touch_slots = np.concatenate([[0], np.arange(counts.people), np.arange(agvs), np.arange(counts.debris)])
         self.home_key = self.model.key(assets.HOME_KEYFRAME).id
         self.mocap_pos[:, :, 2] = PARK_Z_M
         self._scratch: mujoco.MjData | None = None  # for full_state
@@ -195,7 +220,12 @@ class PhysicsWorld:
         computed at the start of each physics step, so what the control step reads was measured
         at the start of the period's last substep (see SENSOR_PIPELINE_STEPS).
         """
-        self.people.step(self.people_rng)
+        root, root_v = self.index.root_qpos, self.index.root_qvel
+        self.robot_xy[:] = self.qpos[:, root : root + 2]
+        self.robot_velocity_xy[:] = self.qvel[:, root_v : root_v + 2]  # a free joint's linear velocity: world frame
+        speed = np.hypot(self.robot_velocity_xy[:, 0], self.robot_velocity_xy[:, 1])
+        self.standing_s = np.where(speed < self.standing_speed_mps, self.standing_s + self.control_period_s, 0.0)
+        self.people.step(self.people_rng, self.robot_xy, self.robot_velocity_xy)
         self.agvs.step(self.agv_rng)
         controls = self.controls
         controls.buffer[:, :, self.index.wheel_actuators] = wheel_radps[:, None, :]
@@ -230,6 +260,63 @@ class PhysicsWorld:
         faulted |= ~np.all(np.isfinite(self.qpos), axis=1)
         self.warning_counts[:] = warnings
         return collided & ~faulted, faulted
+
+    def attribute_contacts(self, local: np.ndarray) -> list[dict]:
+        """What the robot of each environment in ``local`` touched in the period just advanced.
+
+        From the per-body contact sensors, recorded every physics step: the body touched first
+        (at the same physics step, the one closing fastest), its kind (``CONTACT_KINDS``), the
+        robot's speed and the other's at the start of the period (m/s), the closing speed along
+        the contact normal (m/s, > 0 approaching), whether the robot was standing (below
+        ``standing_speed_mps`` for the ``standing_time_s`` before; a robot placed at rest at reset
+        counts as standing since), and for a person whether they were attentive and had noticed
+        the robot. An environment whose bumper fired without a body sensor (which the scene
+        does not allow) gets kind "unknown".
+        """
+        idx = self.index
+        out = []
+        for row in np.asarray(local, dtype=np.intp):
+            touch = self.record["sensordata"][row][:, idx.touch_adr]  # (substeps, bodies): contacts found
+            robot_v = self.robot_velocity_xy[row]
+            hits = np.argwhere(touch > 0.0)
+            info: dict = {
+                "with": "unknown",
+                "robot_speed_mps": float(np.hypot(*robot_v)),
+                "other_speed_mps": 0.0,
+                "closing_speed_mps": 0.0,
+                "robot_standing": bool(self.standing_s[row] >= self.standing_time_s - 1e-9),
+                "other_attentive": None,
+                "other_noticed": None,
+            }
+            if len(hits):
+                first = hits[hits[:, 0] == hits[0, 0]]
+                best = None
+                for substep, body in first:
+                    adr = idx.touch_adr[body]
+                    normal = self.record["sensordata"][row, substep, adr + 1 : adr + 3]
+                    other_v = self._body_velocity(row, int(body))
+                    closing = float(np.dot(robot_v - other_v, normal))
+                    if best is None or closing > best[0]:
+                        best = (closing, int(body), other_v)
+                closing, body, other_v = best
+                kind = CONTACT_KINDS[self.touch_kinds[body]]
+                info.update({"with": kind, "other_speed_mps": float(np.hypot(*other_v)), "closing_speed_mps": closing})
+                if kind == "person":
+                    person = int(self.touch_slots[body])
+                    info["other_attentive"] = bool(self.people.attentive[row, person])
+                    info["other_noticed"] = bool(self.people.noticed[row, person])
+            out.append(info)
+        return out
+
+    def _body_velocity(self, row: int, body: int) -> np.ndarray:
+        """(2,) velocity (m/s) over the last period of the touchable body ``body`` (0: the structure)."""
+        kind = CONTACT_KINDS[self.touch_kinds[body]]
+        slot = int(self.touch_slots[body])
+        if kind == "person":
+            return self.people.velocity_xy[row, slot].copy()
+        if kind == "agv":
+            return self.agvs.velocity_xy[row, slot].copy()
+        return np.zeros(2)
 
     # ----- reset -----------------------------------------------------------------------------
     def reset(
@@ -284,6 +371,7 @@ class PhysicsWorld:
             group = local[whole_periods == whole]
             self.batch.step(group, nstep=int(whole + 1) * self.substeps)
         self.warning_counts[local] = self.batch.warning[local][:, _FAULT_WARNINGS, 1]
+        self.standing_s[local] = np.inf
 
     # ----- one environment's physics, for rendering and viewers ----------------------------------
     def model_copy(self, local: int) -> mujoco.MjModel:

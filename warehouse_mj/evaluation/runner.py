@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from warehouse_mj import assets
+from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
@@ -47,6 +48,7 @@ class EvalSpec:
     layout_preset: str = "medium"
     envs_per_worker: int = 16
     near_miss: str = "default"  # near-miss operator preset or YAML path: the event threshold of the counts
+    people: str = DEFAULT_PEOPLE_BEHAVIOUR  # how people react to the robot: mixed, oblivious or attentive
 
     @property
     def policy_name(self) -> str:
@@ -97,7 +99,11 @@ def run_task(task: Task) -> list[dict]:
     spec = task.spec
     first = task.episodes[0]
     base = EnvConfig(
-        layout_preset=spec.layout_preset, randomization=spec.randomization, near_miss=spec.near_miss, threads=1
+        layout_preset=spec.layout_preset,
+        randomization=spec.randomization,
+        near_miss=spec.near_miss,
+        people_behaviour=spec.people,
+        threads=1,
     )
     config = episode_config(base, first, spec.seed)
     slots = min(spec.envs_per_worker, len(task.episodes))
@@ -183,6 +189,8 @@ def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list
         "policy_spec": spec.policy,
         "randomization_preset": spec.randomization_name,
         "near_miss_preset": spec.near_miss_name,
+        "people_behaviour": summary["people_behaviour"],
+        "attentive_fraction": summary["attentive_fraction"],
         "density": episode.density,
         "episode": episode.number,
         "seed": spec.seed,
@@ -201,8 +209,16 @@ def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list
         "start": summary["start"],
         "goal": summary["goal"],
         "randomization": {k: round(v, 6) for k, v in summary["randomization"].items()},
+        "collision": _rounded_collision(summary["collision"]),
         "trajectory": _round(trajectory),
     }
+
+
+def _rounded_collision(collision: dict | None) -> dict | None:
+    """The collision attribution with speeds to mm/s (None without a collision)."""
+    if collision is None:
+        return None
+    return {k: round(v, _DECIMALS) if isinstance(v, float) else v for k, v in collision.items()}
 
 
 # ----- what a run's records depend on ------------------------------------------------------------
@@ -211,7 +227,8 @@ def run_fingerprint(spec: EvalSpec) -> str:
 
     The policy (DWA's settings, or the checkpoint's or ONNX file's bytes), the randomization
     ranges, the near-miss settings (their values, which set the event threshold of the counts),
-    the robot model and the layout preset. ``--resume`` refuses to add records to a run whose
+    the robot model, the layout preset, the people's behaviour and settings, and the collision
+    attribution's standing thresholds. ``--resume`` refuses to add records to a run whose
     fingerprint differs, so that a table never mixes two versions of a policy, a preset or a robot.
     """
     from warehouse_mj.nearmiss import NearMissConfig
@@ -233,6 +250,14 @@ def run_fingerprint(spec: EvalSpec) -> str:
     digest.update(json.dumps(near_miss, sort_keys=True).encode())
     digest.update(assets.DIFFBOT_XML.read_bytes())
     digest.update(spec.layout_preset.encode())
+    # the people's behaviour and their gait and attention settings, and how a collision is attributed
+    config = EnvConfig(people_behaviour=spec.people)
+    people = {
+        "behaviour": spec.people,
+        "people": dataclasses.asdict(config.people_config()),
+        "standing": [config.standing_speed_mps, config.standing_time_s],
+    }
+    digest.update(json.dumps(people, sort_keys=True).encode())
     return digest.hexdigest()[:16]
 
 
@@ -282,7 +307,11 @@ def run_evaluation(spec: EvalSpec, out_dir: Path, resume: bool, workers: int, pr
     path = out_dir / EPISODES_FILE
     existing = read_episodes(path)
     mine = [
-        r for r in existing if r["policy"] == spec.policy_name and r["randomization_preset"] == spec.randomization_name
+        r
+        for r in existing
+        if r["policy"] == spec.policy_name
+        and r["randomization_preset"] == spec.randomization_name
+        and r.get("people_behaviour", "oblivious") == spec.people
     ]
     if existing and not resume:
         raise UserError(f"{path} already holds {len(existing)} episodes: pass --resume to finish it, or another --out")

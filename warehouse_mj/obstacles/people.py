@@ -1,9 +1,12 @@
-"""People: non-cooperative walkers on random walks through the free floor, vectorized over envs.
+"""People: walkers on random walks through the free floor, attentive or distracted, vectorized over envs.
 
 A person is a disc of ``radius_m`` moving kinematically: at a speed drawn once per episode,
-along a heading that diffuses (the random walk), now and then pausing. People do not react
-to the robot (the paper's non-cooperative humans); they only avoid fixed obstacles and each
-other:
+along a heading that diffuses (the random walk), now and then pausing. Each person is drawn
+attentive (with probability ``attentive_fraction``) or distracted once per episode. A distracted
+person never reacts to the robot (the paper's non-cooperative humans, and everybody under the
+``oblivious`` behaviour); an attentive one notices it when it is in view and in line of sight,
+after a reaction time, and then gives way (``obstacles.attention``). Everybody avoids fixed
+obstacles and each other:
 
 * Look ahead ``lookahead_m`` along the heading on the static clearance field. Where that point
   is closer than ``radius_m + clearance_margin_m`` to an obstacle, turn (at most
@@ -28,6 +31,7 @@ the batch it runs in.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -38,6 +42,7 @@ import numpy as np
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
+from warehouse_mj.obstacles.attention import ATTENTION_SETTINGS, attend_step
 from warehouse_mj.obstacles.walk import nearest_box, walk_step
 from warehouse_mj.rng import BatchRNG
 
@@ -66,16 +71,64 @@ class PeopleConfig:
     lookahead_m: float = 1.0
     clearance_margin_m: float = 0.1  # kept beyond radius_m from racks and walls
     separation_m: float = 0.1  # kept between two people's discs
+    # Attention: how an attentive person notices the robot and gives way (obstacles/attention.py).
+    # Human horizontal vision spans about 200 degrees (120 of them binocular); motion in the far
+    # periphery is often missed by someone at work, so 180 degrees counts as seen.
+    field_of_view_deg: float = 180.0
+    # A robot is noticed from this far: about 7 s of travel at the robot's 1.5 m/s top speed, and
+    # the length of a typical aisle segment between intersections.
+    perception_range_m: float = 10.0
+    # Time from seeing the robot to acting on it, drawn per person and episode: simple visual
+    # reaction is about 0.2-0.3 s, and deciding to give way adds to it (issue 11 suggests 0.3-0.8 s).
+    reaction_time_range_s: tuple[float, float] = (0.3, 0.8)
+    memory_s: float = 2.0  # a noticed robot stays in mind this long after it was last seen
+    # Surface gap a person wants between their disc and the robot's as it passes: the near end of
+    # Hall's personal distance (0.45-1.2 m), tight as in a busy warehouse.
+    comfort_distance_m: float = 0.5
+    give_way_horizon_s: float = 3.0  # how far ahead a person predicts the robot's pass
+    moving_robot_speed_mps: float = 0.1  # a robot slower than this is treated as standing: walk round it
+    min_speed_fraction: float = 0.3  # of the walking pace, reached next to a standing robot
+    # Surface gap a person who has noticed the robot never closes by their own move (they stop).
+    keep_off_m: float = 0.15
 
-    def validate(self) -> None:
+    def validate(self, owner: str = "PeopleConfig") -> None:
         """Raise UserError, with a one-line reason, unless every field is usable."""
-        owner = "PeopleConfig"
-        for name in ("radius_m", "height_m", "max_turn_rate_radps", "lookahead_m"):
+        for name in ("radius_m", "height_m", "max_turn_rate_radps", "lookahead_m", "perception_range_m"):
             validation.positive(getattr(self, name), name, owner)
-        for name in ("pause_rate_per_s", "turn_noise_radps", "clearance_margin_m", "separation_m"):
+        for name in (
+            "pause_rate_per_s",
+            "turn_noise_radps",
+            "clearance_margin_m",
+            "separation_m",
+            "memory_s",
+            "comfort_distance_m",
+            "give_way_horizon_s",
+            "moving_robot_speed_mps",
+            "keep_off_m",
+        ):
             validation.non_negative(getattr(self, name), name, owner)
         validation.number_pair(self.speed_range_mps, "speed_range_mps", owner, low=0.0, low_open=True)
         validation.number_pair(self.pause_duration_s, "pause_duration_s", owner, low=0.0, low_open=True)
+        validation.number_pair(self.reaction_time_range_s, "reaction_time_range_s", owner, low=0.0)
+        validation.bounded(self.field_of_view_deg, "field_of_view_deg", owner, low=0.0, high=360.0, low_open=True)
+        validation.bounded(self.min_speed_fraction, "min_speed_fraction", owner, low=0.0, high=1.0)
+
+    @classmethod
+    def from_dict(cls, values: dict, source: str = "people_settings") -> PeopleConfig:
+        """Defaults with some fields changed (EnvConfig.people_settings); one-line UserError on bad ones."""
+        if not isinstance(values, dict):
+            raise UserError(f"{source}: expected a mapping of PeopleConfig fields, got {type(values).__name__}")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - names)
+        if unknown:
+            raise UserError(f"{source}: unknown people setting {unknown[0]!r}; settings: {', '.join(sorted(names))}")
+        values = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+        try:
+            config = cls(**values)
+        except TypeError as error:  # pragma: no cover - dataclass init with known names cannot fail this way
+            raise UserError(f"{source}: {error}") from None
+        config.validate(source)
+        return config
 
 
 def _signed_distance(grid: OccupancyGrid) -> tuple[np.ndarray, np.ndarray]:
@@ -95,17 +148,31 @@ class PeopleSim:
 
     State, all (num_envs, num_people, ...): ``xy`` and ``previous_xy`` (m), ``heading_rad``,
     ``velocity_xy`` (m/s, the last step's displacement over dt), ``speed_mps`` (the last step's,
-    0 when paused or blocked), ``walk_speed_mps`` (per episode), ``paused``.
+    0 when paused or blocked), ``walk_speed_mps`` (per episode), ``paused``; attention:
+    ``attentive`` and ``reaction_s`` (per episode), ``noticed`` (has noticed the robot) and
+    ``giving_way`` (gave way this step). ``robot_radius_m`` is the robot's circumscribed radius,
+    the disc attentive people keep off.
     """
 
     def __init__(
-        self, layout: Layout, num_envs: int, num_people: int, cfg: PeopleConfig | None = None, dt_s: float = 0.1
+        self,
+        layout: Layout,
+        num_envs: int,
+        num_people: int,
+        cfg: PeopleConfig | None = None,
+        dt_s: float = 0.1,
+        attentive_fraction: float = 0.0,
+        robot_radius_m: float = 0.0,
     ) -> None:
         cfg = cfg or PeopleConfig()
         cfg.validate()
         validation.positive(dt_s, "dt_s", "PeopleSim")
         validation.count(num_envs, "num_envs", minimum=1)
         validation.count(num_people, "num_people")
+        self.attentive_fraction = validation.bounded(
+            attentive_fraction, "attentive_fraction", "PeopleSim", low=0.0, high=1.0
+        )
+        self.robot_radius_m = validation.non_negative(robot_radius_m, "robot_radius_m", "PeopleSim")
         self.layout = layout
         self.cfg = cfg
         self.dt_s = float(dt_s)
@@ -135,6 +202,31 @@ class PeopleSim:
         self.walk_speed_mps = np.zeros(shape)
         self.speed_mps = np.zeros(shape)
         self.pause_left_s = np.zeros(shape)
+        # attention (obstacles/attention.py): drawn per episode, then updated every step
+        self.attentive = np.zeros(shape, dtype=bool)
+        self.reaction_s = np.zeros(shape)
+        self.seen_s = np.zeros(shape)
+        self.unseen_s = np.zeros(shape)
+        self.noticed = np.zeros(shape, dtype=bool)
+        self.giving_way = np.zeros(shape, dtype=bool)
+        self._give_way_heading = np.zeros(shape)
+        self._give_way_speed = np.zeros(shape)
+        contact_m = cfg.radius_m + self.robot_radius_m
+        self._attention_settings = np.array(
+            [
+                self.dt_s,
+                math.cos(math.radians(0.5 * cfg.field_of_view_deg)),
+                cfg.perception_range_m,
+                cfg.memory_s,
+                contact_m,
+                cfg.comfort_distance_m,
+                cfg.give_way_horizon_s,
+                cfg.moving_robot_speed_mps,
+                cfg.min_speed_fraction,
+                grid.resolution_m,
+            ]
+        )
+        assert len(self._attention_settings) == len(ATTENTION_SETTINGS)
         lo, hi = cfg.pause_duration_s
         # the compiled step's constants, in walk_step's order
         self._walk_settings = np.array(
@@ -150,6 +242,7 @@ class PeopleSim:
                 self.min_separation_m,
                 # pairs farther apart than this cannot clash in one step
                 self.min_separation_m + 2.0 * cfg.speed_range_mps[1] * self.dt_s,
+                contact_m + cfg.keep_off_m,
             ]
         )
         # Debris of each environment, padded to the largest count (unused slots far away).
@@ -229,25 +322,65 @@ class PeopleSim:
             self.xy[env] = placed
             self.heading_rad[env] = gen.uniform(-math.pi, math.pi, self.num_people)
             self.walk_speed_mps[env] = gen.uniform(*cfg.speed_range_mps, self.num_people)
+            # Drawn last, so that the draws above (and so every oblivious episode) are as before attention.
+            self.attentive[env] = gen.random(self.num_people) < self.attentive_fraction
+            self.reaction_s[env] = gen.uniform(*cfg.reaction_time_range_s, self.num_people)
         self.previous_xy[ids] = self.xy[ids]
+        for name in ("seen_s", "unseen_s", "_give_way_heading", "_give_way_speed"):
+            getattr(self, name)[ids] = 0.0
+        self.noticed[ids] = False
+        self.giving_way[ids] = False
         self.velocity_xy[ids] = 0.0
         self.speed_mps[ids] = 0.0
         self.pause_left_s[ids] = 0.0
 
     # ----- step ------------------------------------------------------------------------------
-    def step(self, rng: BatchRNG) -> None:
+    def step(
+        self, rng: BatchRNG, robot_xy: np.ndarray | None = None, robot_velocity_xy: np.ndarray | None = None
+    ) -> None:
         """Advance every environment's people by dt_s (two BatchRNG calls per environment).
 
-        The rules are those of the module docstring, in this order: pauses; the heading's random
-        walk and the turn away from an obstacle (rack or debris) at the lookahead point; the move,
-        refused into low clearance, off the floor, into debris or too close to another person
-        (keep-apart, see ``obstacles.walk``); a refused walker turns away from the nearest
-        obstacle, give or take 90 degrees. The loop is compiled (``obstacles.walk.walk_step``).
+        ``robot_xy`` and ``robot_velocity_xy`` (num_envs, 2) are the robot's centre (m) and
+        velocity (m/s) now; without them nobody sees a robot. First attention
+        (``obstacles.attention.attend_step``): who has noticed the robot and who gives way. Then
+        the walk, by the rules of the module docstring, in this order: pauses; the heading's
+        random walk and the turn away from an obstacle (rack or debris) at the lookahead point (a
+        person giving way takes the give-way heading and pace instead); the move, refused into
+        low clearance, off the floor, into debris, too close to another person (keep-apart, see
+        ``obstacles.walk``) or, for one who has noticed it, towards the robot inside the keep-off
+        distance; a refused walker turns away from the nearest obstacle, give or take 90 degrees
+        (one giving way just stands). Both loops are compiled.
         """
         if self.num_people == 0:
             return
         uniforms = rng.uniform((self.num_people, 3))  # pause start, pause length, turn when blocked
         noise = rng.normal((self.num_people,))
+        if robot_xy is None or robot_velocity_xy is None:
+            robot_xy = np.full((self.num_envs, 2), _NO_BOX_XY)
+            robot_velocity_xy = np.zeros((self.num_envs, 2))
+        if self.attentive_fraction > 0.0:
+            attend_step(
+                self.xy,
+                self.heading_rad,
+                self.walk_speed_mps,
+                self.pause_left_s,
+                self.attentive,
+                self.reaction_s,
+                self.seen_s,
+                self.unseen_s,
+                self.noticed,
+                self.giving_way,
+                self._give_way_heading,
+                self._give_way_speed,
+                robot_xy,
+                robot_velocity_xy,
+                self._sdf,
+                self._origin,
+                self._inv_res,
+                self._rows,
+                self._cols,
+                self._attention_settings,
+            )
         walk_step(
             self.xy,
             self.previous_xy,
@@ -271,6 +404,11 @@ class PeopleSim:
             self._debris_sin,
             self._debris_half,
             self._debris_reach2,
+            self.noticed,
+            self.giving_way,
+            self._give_way_heading,
+            self._give_way_speed,
+            robot_xy,
             self._walk_settings,
         )
 

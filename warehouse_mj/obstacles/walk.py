@@ -16,7 +16,7 @@ from numba import njit
 
 
 @njit(cache=True, inline="always")
-def _wrap(angle_rad: float) -> float:
+def wrap_rad(angle_rad: float) -> float:
     """Angle wrapped to [-pi, pi)."""
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -30,7 +30,7 @@ def _dist2(ax: float, ay: float, bx: float, by: float) -> float:
 
 
 @njit(cache=True, inline="always")
-def _cell(x: float, y: float, origin: np.ndarray, inv_res: float, rows: int, cols: int) -> int:
+def cell_index(x: float, y: float, origin: np.ndarray, inv_res: float, rows: int, cols: int) -> int:
     """Flat index of the grid cell holding the world point (x, y), clipped to the grid."""
     col = min(max(math.floor((x - origin[0]) * inv_res), 0), cols - 1)
     row = min(max(math.floor((y - origin[1]) * inv_res), 0), rows - 1)
@@ -90,16 +90,39 @@ def walk_step(
     debris_sin: np.ndarray,
     debris_half: np.ndarray,
     debris_reach2: np.ndarray,
+    noticed: np.ndarray,
+    giving_way: np.ndarray,
+    give_way_heading_rad: np.ndarray,
+    give_way_speed_mps: np.ndarray,
+    robot_xy: np.ndarray,
     settings: np.ndarray,
 ) -> None:
     """Advance every person by one step, in place (see PeopleSim.step for the rules).
 
     ``uniforms`` (N, P, 3): pause start, pause length, turn when blocked; ``noise`` (N, P) standard
-    normals for the heading. ``settings``: dt (s), pause rate (1/s), pause duration low and high
-    (s), heading noise per step (rad), lookahead (m), max turn per step (rad), min clearance (m),
-    min separation (m), keep-apart reach (m).
+    normals for the heading. ``noticed``, ``giving_way`` and the give-way heading and speed (N, P)
+    come from ``obstacles.attention.attend_step``; ``robot_xy`` (N, 2) is the robot's centre (m).
+    A person giving way walks the give-way heading and speed instead of the random walk (even
+    from a pause); one who has noticed the robot never moves closer to it than the keep-off
+    distance; a give-way move that is refused leaves the person standing, heading kept.
+    ``settings``: dt (s), pause rate (1/s), pause duration low and high (s), heading noise per
+    step (rad), lookahead (m), max turn per step (rad), min clearance (m), min separation (m),
+    keep-apart reach (m), keep-off centre distance to the robot (m).
     """
-    dt, pause_rate, pause_lo, pause_hi, heading_noise, lookahead, max_turn, min_clear, min_sep, reach = settings
+    (
+        dt,
+        pause_rate,
+        pause_lo,
+        pause_hi,
+        heading_noise,
+        lookahead,
+        max_turn,
+        min_clear,
+        min_sep,
+        reach,
+        keep_off,
+    ) = settings
+    keep_off2 = keep_off * keep_off
     num_envs, num_people = heading_rad.shape
     num_debris = debris_xy.shape[1]
     heading = np.empty(num_people)
@@ -108,6 +131,7 @@ def walk_step(
     near_debris = np.empty(num_people, dtype=np.bool_)
     ok = np.empty(num_people, dtype=np.bool_)
     moved_ok = np.empty(num_people, dtype=np.bool_)
+    pace = np.empty(num_people)
     min_sep2 = min_sep * min_sep
     reach2 = reach * reach
     for e in range(num_envs):
@@ -121,13 +145,15 @@ def walk_step(
                 pause_left_s[e, p] = pause_lo + (pause_hi - pause_lo) * uniforms[e, p, 1]
             else:
                 pause_left_s[e, p] = max(pause_left_s[e, p] - dt, 0.0)
-            walking[p] = pause_left_s[e, p] <= 0.0
+            walking[p] = pause_left_s[e, p] <= 0.0 or giving_way[e, p]
 
             # Heading: random walk, then steer away from an obstacle close to the lookahead point.
             h = heading_rad[e, p] + heading_noise * noise[e, p]
+            if giving_way[e, p]:
+                h = give_way_heading_rad[e, p]
             ax = x + lookahead * math.cos(h)
             ay = y + lookahead * math.sin(h)
-            cell = _cell(ax, ay, origin_m, inv_res, rows, cols)
+            cell = cell_index(ax, ay, origin_m, inv_res, rows, cols)
             near = sdf_m[cell] < min_clear
             away = away_rad[cell]
             near_debris[p] = False
@@ -141,19 +167,24 @@ def walk_step(
                     near = True
                     away = math.atan2(ay - debris_xy[e, nearest, 1], ax - debris_xy[e, nearest, 0])
             if near:
-                h += min(max(_wrap(away - h), -max_turn), max_turn)
+                h += min(max(wrap_rad(away - h), -max_turn), max_turn)
             heading[p] = h
 
             # Proposed move, and the checks that refuse it.
-            step_m = walk_speed_mps[e, p] * dt if walking[p] else 0.0
+            pace[p] = give_way_speed_mps[e, p] if giving_way[e, p] else walk_speed_mps[e, p]
+            step_m = pace[p] * dt if walking[p] else 0.0
             px = x + step_m * math.cos(h)
             py = y + step_m * math.sin(h)
             proposal[p, 0] = px
             proposal[p, 1] = py
-            good = walking[p] and sdf_m[_cell(px, py, origin_m, inv_res, rows, cols)] >= min_clear
+            good = walking[p] and sdf_m[cell_index(px, py, origin_m, inv_res, rows, cols)] >= min_clear
             good = good and lo_m[0] <= px <= hi_m[0] and lo_m[1] <= py <= hi_m[1]
             if good and near_debris[p]:
                 good = nearest_box(px, py, debris_xy[e], debris_cos[e], debris_sin[e], debris_half[e])[1] >= min_clear
+            if good and noticed[e, p]:
+                # Keep off the robot: no move into the keep-off distance that brings the person closer.
+                moved2 = _dist2(px, py, robot_xy[e, 0], robot_xy[e, 1])
+                good = moved2 >= keep_off2 or moved2 >= _dist2(x, y, robot_xy[e, 0], robot_xy[e, 1])
             ok[p] = good
 
         # Keep apart: a move may not bring two people that are within reach closer than min_sep.
@@ -193,11 +224,11 @@ def walk_step(
                 xy[e, p, 0] = proposal[p, 0]
                 xy[e, p, 1] = proposal[p, 1]
             h = heading[p]
-            if walking[p] and not ok[p]:
+            if walking[p] and not ok[p] and not giving_way[e, p]:
                 # A walker that could not move turns: away from the nearest obstacle, give or take 90 degrees.
-                here = _cell(xy[e, p, 0], xy[e, p, 1], origin_m, inv_res, rows, cols)
+                here = cell_index(xy[e, p, 0], xy[e, p, 1], origin_m, inv_res, rows, cols)
                 h = away_rad[here] + (uniforms[e, p, 2] - 0.5) * math.pi
-            heading_rad[e, p] = _wrap(h)
-            speed_mps[e, p] = walk_speed_mps[e, p] if ok[p] else 0.0
+            heading_rad[e, p] = wrap_rad(h)
+            speed_mps[e, p] = pace[p] if ok[p] else 0.0
             velocity_xy[e, p, 0] = (xy[e, p, 0] - previous_xy[e, p, 0]) / dt
             velocity_xy[e, p, 1] = (xy[e, p, 1] - previous_xy[e, p, 1]) / dt

@@ -2,9 +2,10 @@
 
 The episode is exactly the one ``warehouse-mj eval`` runs for (seed, density, episode number):
 the same ``episode_set`` entry, the same ``episode_config`` (its layout seed, density and seed),
-one environment without auto-reset, reset to that entry's episode index. Obstacles never react
-to the robot and every random stream is keyed by the episode, so the same policy gives the same
-trajectory here as in the evaluation.
+one environment without auto-reset, reset to that entry's episode index. Every random stream is
+keyed by the episode, and attentive people react to the robot by the same compiled rules here as
+in the evaluation, so the same policy gives the same trajectory here as there. People are painted
+by state (``render.people``): unaware, noticed the robot, distracted.
 
 One frame per control step (10 Hz), encoded at 10 frames/s: the video runs in real time and
 each frame shows exactly what the policy acted on (the physics' 10 ms substeps run inside one
@@ -30,8 +31,9 @@ from warehouse_mj.interface import NavBatch, NavState
 from warehouse_mj.nearmiss import minimum_safe_distance_m
 from warehouse_mj.policies import Policy
 from warehouse_mj.render.frames import FrameRenderer, RenderSettings
-from warehouse_mj.render.hud import HudState, draw_hud
+from warehouse_mj.render.hud import HudState, collision_detail, draw_hud
 from warehouse_mj.render.overlays import OverlayState, SceneOverlays
+from warehouse_mj.render.people import PeopleCounts, PeoplePainter
 from warehouse_mj.render.sheet import ContactSheet
 from warehouse_mj.render.video import Mp4Writer, write_png_atomic
 from warehouse_mj.scene import SceneOptions
@@ -100,6 +102,8 @@ class EpisodeRecorder:
         )
         # the model after the reset: the copy carries this episode's debris sizes
         self.renderer = FrameRenderer(env.physics_model(0), settings, extra_geoms=self.overlays.max_geoms)
+        self.people = PeoplePainter(self.renderer.model)
+        self._people_counts: PeopleCounts | None = None
         self.policy.reset(np.ones(1, dtype=bool))
         self.obs = env.observation()
         self._msd_m = float(minimum_safe_distance_m(0.0, 0.0, env.robot.max_decel_mps2, cfg))
@@ -167,12 +171,16 @@ class EpisodeRecorder:
             near_miss=self.near_miss_on,
             in_danger=self._in_danger,
             outcome=self.outcome,
+            outcome_detail=collision_detail(self.summary.get("collision")) if self.summary else "",
+            people=self._people_counts,
         )
 
     def frame(self, overlays: bool = True, hud: bool = True) -> np.ndarray:
         """(H, W, 3) uint8 RGB of the current state, with overlays and HUD unless turned off."""
         start = time.perf_counter()
         self.renderer.sync(self.env.physics_state(0))
+        if len(self.people.geom_ids):
+            self._people_counts = self.people.paint(self.env.people_awareness(0))
         decorate = None
         if overlays:
             state = self.overlay_state()

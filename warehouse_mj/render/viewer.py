@@ -30,6 +30,7 @@ from dm_env import specs
 from warehouse_mj.interface import NavBatch, NavState, Observation
 from warehouse_mj.policies import Policy
 from warehouse_mj.render.frames import coarsen_floor_grid
+from warehouse_mj.render.people import PeoplePainter
 
 EpisodeEndListener = Callable[[dict[str, Any]], None]
 VIEW_ELEVATION_DEG = -89.0  # from straight above: from a slant, racks taller than their aisles are wide hide the robot
@@ -65,6 +66,7 @@ class EpisodeViewerEnv(dm_env.Environment):
         coarsen_floor_grid(model)
         frame_start(model, env.state().xy_m[0])
         self.physics = Physics.from_model(wrapper.MjModel(model))
+        self._people = PeoplePainter(self.physics.model.ptr)  # repainted by state each step (render/people.py)
         self._obs: Observation | None = None
         self._state: NavState | None = None
         self._ended = True  # nothing runs before the first reset
@@ -134,6 +136,8 @@ class EpisodeViewerEnv(dm_env.Environment):
         self._obs = obs
         self._state = self._env.state()
         sync_physics(self.physics, self._env.physics_state(0))
+        if len(self._people.geom_ids):
+            self._people.paint(self._env.people_awareness(0))
         return {name: value[0] for name, value in obs.items()}
 
 
