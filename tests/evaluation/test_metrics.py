@@ -112,6 +112,7 @@ def test_summarize_rates_means_and_intervals():
     )
     rows = summarize(records)
     assert [(r["policy"], r["density"]) for r in rows] == [("dwa", "low"), ("dwa", "high")]
+    assert {r["people"] for r in rows} == {"oblivious"}  # records without the key: everybody was oblivious
     high = rows[1]
     assert high["episodes"] == 10
     assert high["success_rate"] == pytest.approx(0.6) and high["collision_rate"] == pytest.approx(0.3)

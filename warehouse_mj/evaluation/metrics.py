@@ -7,6 +7,13 @@ give the same interval. Both come from scipy.stats rather than being written her
 interval from ``binomtest(...).proportion_ci``, the bootstrap from ``bootstrap``. The percentile
 method keeps the intervals the hand-written version gave (same generator, same resample
 indices); BCa would move them and warns on degenerate samples.
+
+A summary row is one (policy, randomization, people behaviour, density). Its headline collision
+rate counts every contact; the row also splits the collisions by what was hit (person, AGV,
+debris, static) and by whether the robot was moving, from the attribution the environment
+records with each collision. Records written before that attribution, or before the people
+behaviour was recorded, still count: as kind "unknown", and as people "oblivious" (the only
+behaviour there was then).
 """
 
 from __future__ import annotations
@@ -93,14 +100,103 @@ def heading_oscillations(yaw_rate_radps: Sequence[float], threshold_radps: float
     return int(np.count_nonzero(np.diff(np.sign(turning)) != 0))
 
 
+# ----- what a record says about its people and its collision ------------------------------------
+# The environment's default people behaviour, which the other behaviours are compared against.
+DEFAULT_PEOPLE_BEHAVIOUR = "mixed"
+# The order rows are listed in: the default mix first, then the two pure behaviours.
+PEOPLE_BEHAVIOUR_ORDER: tuple[str, ...] = (DEFAULT_PEOPLE_BEHAVIOUR, "attentive", "oblivious")
+# Records written before the people could notice the robot had everybody oblivious.
+PEOPLE_BEHAVIOUR_OF_OLD_RECORDS = "oblivious"
+# What a collision can be attributed to ("static": racks, walls, stations).
+COLLISION_KINDS: tuple[str, ...] = ("person", "agv", "debris", "static")
+# The kind of a collision whose record carries no attribution (written before collisions were
+# attributed) or one this version does not know.
+UNKNOWN_COLLISION_KIND = "unknown"
+
+
+def randomization_of(record: dict) -> str:
+    """The record's randomization preset; records older than the presets ran nominal."""
+    return record.get("randomization_preset", "nominal")
+
+
+def people_behaviour_of(record: dict) -> str:
+    """How the record's people reacted to the robot; old records lacking the key had everybody oblivious."""
+    return record.get("people_behaviour", PEOPLE_BEHAVIOUR_OF_OLD_RECORDS)
+
+
+def collision_attribution(record: dict) -> dict | None:
+    """The record's collision details (what was hit, speeds, who moved), None without a collision or details."""
+    if record["outcome"] != "collision":
+        return None
+    details = record.get("collision")
+    return details if isinstance(details, dict) else None
+
+
+def collision_kind(record: dict) -> str | None:
+    """What the robot hit: one of COLLISION_KINDS, "unknown" without attribution, None without a collision."""
+    if record["outcome"] != "collision":
+        return None
+    details = collision_attribution(record)
+    kind = None if details is None else details.get("with")
+    return kind if kind in COLLISION_KINDS else UNKNOWN_COLLISION_KIND
+
+
+def _rate_entry(count: int, episodes: int) -> dict:
+    return {"count": count, "rate": count / episodes, "rate_ci": list(wilson_interval(count, episodes))}
+
+
+def _median_or_none(values: list[float]) -> float | None:
+    return float(np.median(values)) if values else None
+
+
+def collision_split(group: Sequence[dict]) -> dict:
+    """The collisions of one group of episodes split by what was hit and by whether the robot moved.
+
+    Every rate is of all episodes in the group, so the kinds add up to the headline collision
+    rate, which keeps every contact (comparable with other benchmarks). "unknown" appears only
+    when some collision lacks attribution (records written before it existed) or names a kind
+    this version does not know. Collisions without attribution count in neither the moving nor
+    the standing rate, as whether the robot moved is not known: moving + standing can then fall
+    short of the headline rate. "Standing" is the environment's judgement (the robot stayed below
+    the standing speed for the time before contact that the environment's config sets), so the
+    other came to a robot at rest. The medians are over attributed collisions, None without any.
+    """
+    episodes = len(group)
+    kinds = [kind for kind in (collision_kind(r) for r in group) if kind is not None]
+    kind_names = list(COLLISION_KINDS)
+    if UNKNOWN_COLLISION_KIND in kinds:
+        kind_names.append(UNKNOWN_COLLISION_KIND)
+    attributed = [details for details in (collision_attribution(r) for r in group) if details is not None]
+    standing = sum(d.get("robot_standing") is True for d in attributed)
+    moving = sum(d.get("robot_standing") is False for d in attributed)
+    closing_mps = [float(d["closing_speed_mps"]) for d in attributed if d.get("closing_speed_mps") is not None]
+    robot_mps = [float(d["robot_speed_mps"]) for d in attributed if d.get("robot_speed_mps") is not None]
+    return {
+        "collisions_by_kind": {name: _rate_entry(kinds.count(name), episodes) for name in kind_names},
+        "moving_collision_rate": moving / episodes,
+        "moving_collision_rate_ci": list(wilson_interval(moving, episodes)),
+        "standing_collision_rate": standing / episodes,
+        "standing_collision_rate_ci": list(wilson_interval(standing, episodes)),
+        "median_closing_speed_mps": _median_or_none(closing_mps),
+        "median_robot_speed_at_collision_mps": _median_or_none(robot_mps),
+    }
+
+
 def summarize(records: Iterable[dict]) -> list[dict]:
-    """One row per (policy, randomization, density) with rates, means and their 95% intervals."""
-    groups: dict[tuple[str, str, str], list[dict]] = {}
+    """One row per (policy, randomization, people, density) with rates, means and their 95% intervals.
+
+    People behaviours are rows of their own: attentive people react to the robot and oblivious ones
+    do not, so pooling them would blur what each behaviour gives. Besides the headline rates each
+    row splits the collisions by what was hit and whether the robot moved (``collision_split``);
+    collisions of records without attribution count in the headline rate and as kind "unknown",
+    but in neither the moving nor the standing rate.
+    """
+    groups: dict[tuple[str, str, str, str], list[dict]] = {}
     for record in records:
-        key = (record["policy"], record.get("randomization_preset", "nominal"), record["density"])
+        key = (record["policy"], randomization_of(record), people_behaviour_of(record), record["density"])
         groups.setdefault(key, []).append(record)
     rows = []
-    for (policy, randomization, density), group in sorted(groups.items(), key=_row_order):
+    for (policy, randomization, people, density), group in sorted(groups.items(), key=_row_order):
         # Episode order, not the order the workers finished in: the seeded bootstrap resamples by
         # position, so an unsorted group gave intervals that moved in the last digit between runs.
         group = sorted(group, key=lambda r: (r.get("seed", 0), r.get("episode", 0)))
@@ -111,6 +207,7 @@ def summarize(records: Iterable[dict]) -> list[dict]:
         row = {
             "policy": policy,
             "randomization": randomization,
+            "people": people,
             "density": density,
             "episodes": n,
             "success_rate": counts["success"] / n,
@@ -128,14 +225,29 @@ def summarize(records: Iterable[dict]) -> list[dict]:
                 np.mean([r["smoothness_mean_abs_yaw_accel_radps2"] for r in group])
             ),
             "faults": sum(bool(r.get("fault")) for r in group),
+            **collision_split(group),
         }
         rows.append(row)
     return rows
 
 
 _DENSITY_ORDER = {name: rank for rank, name in enumerate(DENSITY_NAMES)}
+_PEOPLE_ORDER = {name: rank for rank, name in enumerate(PEOPLE_BEHAVIOUR_ORDER)}
 
 
-def _row_order(item: tuple[tuple[str, str, str], list[dict]]) -> tuple:
-    (policy, randomization, density), _ = item
-    return policy, randomization != "nominal", randomization, _DENSITY_ORDER.get(density, 9), density
+def density_rank(density: str) -> int:
+    """Where a density is listed: sparsest first, unknown names last."""
+    return _DENSITY_ORDER.get(density, len(_DENSITY_ORDER))
+
+
+def _row_order(item: tuple[tuple[str, str, str, str], list[dict]]) -> tuple:
+    (policy, randomization, people, density), _ = item
+    return (
+        policy,
+        randomization != "nominal",
+        randomization,
+        _PEOPLE_ORDER.get(people, len(_PEOPLE_ORDER)),
+        people,
+        density_rank(density),
+        density,
+    )
