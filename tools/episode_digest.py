@@ -6,7 +6,7 @@ hashes every observation, reward, termination flag, near-miss output and finishe
 summary. Run it before and after a change on the same machine: equal digests mean equal
 episodes. Prints JSON: the digest, the steps, and the outcomes seen.
 
-    .venv/bin/python tools/episode_digest.py [--envs 16] [--steps 400] [--density high]
+    .venv/bin/python tools/episode_digest.py [--envs 16] [--steps 400] [--density high] [--people mixed]
 """
 
 from __future__ import annotations
@@ -35,9 +35,15 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=400)
     parser.add_argument("--density", default="high")
     parser.add_argument("--randomization", default="sim2real")
+    parser.add_argument("--people", default="mixed", help="people's behaviour (oblivious: as before issue 11)")
     args = parser.parse_args()
     config = EnvConfig(
-        layout_preset="small", layout_seeds=(3, 4), density=args.density, randomization=args.randomization, threads=1
+        layout_preset="small",
+        layout_seeds=(3, 4),
+        density=args.density,
+        randomization=args.randomization,
+        people_behaviour=args.people,
+        threads=1,
     )
     env = WarehouseNavBatch(config, args.envs)
     digest = hashlib.sha256()
@@ -53,7 +59,8 @@ def main() -> None:
             digest.update(json.dumps(episode, sort_keys=True).encode())
             outcomes[episode["outcome"]] = outcomes.get(episode["outcome"], 0) + 1
     env.close()
-    print(json.dumps({"digest": digest.hexdigest()[:32], "steps": args.steps, "envs": args.envs, "outcomes": outcomes}))
+    result = {"digest": digest.hexdigest()[:32], "steps": args.steps, "envs": args.envs, "people": args.people}
+    print(json.dumps({**result, "outcomes": outcomes}))
 
 
 if __name__ == "__main__":

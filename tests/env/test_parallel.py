@@ -62,3 +62,22 @@ def test_parallel_errors_are_raised_in_the_parent(small_config):
     finally:
         parallel.close()
     parallel.close()  # twice is harmless
+
+
+def test_parallel_batch_answers_people_awareness_like_the_single_batch(small_config):
+    config = small_config.replace(density="high")
+    single = WarehouseNavBatch(config, num_envs=4, auto_reset=False)  # no renumbering after an episode ends
+    parallel = ParallelNavBatch(config, num_envs=4, workers=2, auto_reset=False)
+    try:
+        single.reset()
+        parallel.reset()
+        for _ in range(20):
+            single.step(np.tile([0.3, 0.0], (4, 1)))
+            parallel.step(np.tile([0.3, 0.0], (4, 1)))
+        for env in range(4):
+            a, b = single.people_awareness(env), parallel.people_awareness(env)
+            np.testing.assert_array_equal(a.attentive, b.attentive)
+            np.testing.assert_array_equal(a.noticed, b.noticed)
+            np.testing.assert_array_equal(a.giving_way, b.giving_way)
+    finally:
+        parallel.close()

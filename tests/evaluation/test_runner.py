@@ -110,9 +110,16 @@ def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted)
             "path_length_m",
             "smoothness_mean_abs_yaw_accel_radps2",
             "trajectory",
+            "people_behaviour",
+            "attentive_fraction",
+            "collision",
         ):
             assert key in r
         assert r["outcome"] in {"success", "collision", "timeout"}
+        assert r["people_behaviour"] == "mixed" and r["attentive_fraction"] == 0.75
+        assert (r["collision"] is not None) == (r["outcome"] == "collision")
+        if r["collision"] is not None:
+            assert r["collision"]["with"] in {"person", "agv", "debris", "static"}
         traj = np.array(r["trajectory"])
         assert traj.shape[1] == 7
         assert traj[-1, 0] == pytest.approx(r["time_s"], abs=1e-3)
@@ -354,3 +361,19 @@ def test_eval_bad_arguments(tmp_path, args):
 
 def test_pursuit_is_a_usable_stand_in():
     assert callable(pursuit_actions)
+
+
+def test_the_people_behaviour_is_recorded_and_in_the_fingerprint(tmp_path, scripted):
+    spec = dataclasses.replace(_spec("fast", episodes=2), people="oblivious")
+    assert runner.run_fingerprint(spec) != runner.run_fingerprint(_spec("fast", episodes=2))
+    out = tmp_path / "run"
+    run_evaluation(spec, out, resume=False, workers=1, progress=False)
+    records = read_episodes(out / "episodes.jsonl")
+    assert {r["people_behaviour"] for r in records} == {"oblivious"}
+    assert {r["attentive_fraction"] for r in records} == {0.0}
+    # resuming the folder with the default mix runs the mixed episodes beside, never into, the oblivious rows
+    run_evaluation(_spec("fast", episodes=2), out, resume=True, workers=1, progress=False)
+    both = read_episodes(out / "episodes.jsonl")
+    assert sorted(r["people_behaviour"] for r in both) == ["mixed", "mixed", "oblivious", "oblivious"]
+    rows = write_report(both, out)
+    assert {r["people"] for r in rows} == {"mixed", "oblivious"}

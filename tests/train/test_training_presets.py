@@ -46,3 +46,15 @@ def test_overrides_and_yaml_s_bare_off(tmp_path):
     (tmp_path / "range.yaml").write_text(yaml.safe_dump(contradicting))
     with pytest.raises(UserError, match="range_max_m"):
         load_training_preset(str(tmp_path / "range.yaml"))
+
+
+def test_the_people_behaviour_is_always_in_the_settings_and_the_fingerprint():
+    from warehouse_mj_train.settings import fingerprint
+
+    default = load_training_preset("near_miss")
+    oblivious = load_training_preset("near_miss", people="oblivious")
+    assert default["env"]["people_behaviour"] == "mixed"
+    assert oblivious["env"]["people_behaviour"] == "oblivious"
+    assert fingerprint(default) != fingerprint(oblivious)
+    with pytest.raises(UserError, match="unknown people behaviour 'sleepy'"):
+        load_training_preset("near_miss", people="sleepy")
