@@ -65,6 +65,12 @@ class NavState:
                 value.flags.writeable = False
 
 
+# What collision attribution says the robot touched ("static": racks, walls, stations): the
+# ``with`` of an episode summary's ``collision``; UNKNOWN_COLLISION_KIND where nothing says.
+COLLISION_KINDS: tuple[str, ...] = ("person", "agv", "debris", "static")
+UNKNOWN_COLLISION_KIND = "unknown"
+
+
 @dataclass(frozen=True)
 class PeopleAwareness:
     """One environment's people and the robot, in the people's mocap order: (P,) bool arrays.

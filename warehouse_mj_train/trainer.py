@@ -38,6 +38,7 @@ import torch
 
 from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.fileio import write_text_atomic
+from warehouse_mj.interface import COLLISION_KINDS
 from warehouse_mj_train import settings as run_settings
 from warehouse_mj_train.vecenv import OBS_GROUPS
 
@@ -194,15 +195,24 @@ class Trainer:
         )
 
     def rolling(self) -> dict[str, float]:
-        """Success, collision and near-misses per episode over the last 200 finished episodes."""
+        """Success, collision and near-misses per episode over the last 200 finished episodes.
+
+        Also the collision rate split by what was hit (``collision_person``, ``collision_agv``,
+        ...) and ``collision_moving``, the collisions with the robot moving (issue 11's
+        attribution), each a share of all those episodes.
+        """
         recent = list(self.recent)
+        kinds = [f"collision_{kind}" for kind in COLLISION_KINDS]
         if not recent:
-            return {"success": math.nan, "collision": math.nan, "near_misses": math.nan}
+            return dict.fromkeys(["success", "collision", "near_misses", *kinds, "collision_moving"], math.nan)
         outcomes = [e["outcome"] for e in recent]
+        hits = [e["collision"] for e in recent if e["outcome"] == "collision" and e.get("collision")]
         return {
             "success": outcomes.count("success") / len(recent),
             "collision": outcomes.count("collision") / len(recent),
             "near_misses": float(np.mean([e["near_misses"] for e in recent])),
+            **{f"collision_{kind}": sum(h["with"] == kind for h in hits) / len(recent) for kind in COLLISION_KINDS},
+            "collision_moving": sum(not h["robot_standing"] for h in hits) / len(recent),
         }
 
     def train(

@@ -22,6 +22,7 @@ from warehouse_mj import assets
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.env.plans import EpisodePlan, EpisodeSampler
 from warehouse_mj.env.poses import fill_moving_poses
+from warehouse_mj.interface import COLLISION_KINDS, UNKNOWN_COLLISION_KIND
 from warehouse_mj.layout import Layout, generate_layout, load_layout, preset
 from warehouse_mj.obstacles import (
     AGVConfig,
@@ -50,9 +51,6 @@ _FAULT_WARNINGS = np.array(
 # least this many physics steps (10 ms) old, as on a real robot's sensor pipeline. The lidar's
 # randomized latency is floored at it; the ground-truth clearance sensors are read the same way.
 SENSOR_PIPELINE_STEPS = 1
-# What the robot can touch, as collision attribution names it: the layout's fixed structure
-# (racks, walls, stations) is "static".
-CONTACT_KINDS = ("person", "agv", "debris", "static", "unknown")
 _ROLLOUT_SPEC = int(
     mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS | mujoco.mjtState.mjSTATE_MOCAP_QUAT
 )
@@ -193,10 +191,10 @@ class PhysicsWorld:
         self.robot_velocity_xy = np.zeros((n, 2))
         self.standing_s = np.full(n, np.inf)
         self.touch_kinds = np.array(
-            [CONTACT_KINDS.index("static")]
-            + [CONTACT_KINDS.index("person")] * counts.people
-            + [CONTACT_KINDS.index("agv")] * agvs
-            + [CONTACT_KINDS.index("debris")] * counts.debris
+            [COLLISION_KINDS.index("static")]
+            + [COLLISION_KINDS.index("person")] * counts.people
+            + [COLLISION_KINDS.index("agv")] * agvs
+            + [COLLISION_KINDS.index("debris")] * counts.debris
         )
         self.touch_slots = np.concatenate([[0], np.arange(counts.people), np.arange(agvs), np.arange(counts.debris)])
         self.home_key = self.model.key(assets.HOME_KEYFRAME).id
@@ -265,13 +263,13 @@ class PhysicsWorld:
         """What the robot of each environment in ``local`` touched in the period just advanced.
 
         From the per-body contact sensors, recorded every physics step: the body touched first
-        (at the same physics step, the one closing fastest), its kind (``CONTACT_KINDS``), the
+        (at the same physics step, the one closing fastest), its kind (``interface.COLLISION_KINDS``), the
         robot's speed and the other's at the start of the period (m/s), the closing speed along
         the contact normal (m/s, > 0 approaching), whether the robot was standing (below
         ``standing_speed_mps`` for the ``standing_time_s`` before; a robot placed at rest at reset
         counts as standing since), and for a person whether they were attentive and had noticed
         the robot. An environment whose bumper fired without a body sensor (which the scene
-        does not allow) gets kind "unknown".
+        does not allow) gets kind UNKNOWN_COLLISION_KIND.
         """
         idx = self.index
         out = []
@@ -280,7 +278,7 @@ class PhysicsWorld:
             robot_v = self.robot_velocity_xy[row]
             hits = np.argwhere(touch > 0.0)
             info: dict = {
-                "with": "unknown",
+                "with": UNKNOWN_COLLISION_KIND,
                 "robot_speed_mps": float(np.hypot(*robot_v)),
                 "other_speed_mps": 0.0,
                 "closing_speed_mps": 0.0,
@@ -299,7 +297,7 @@ class PhysicsWorld:
                     if best is None or closing > best[0]:
                         best = (closing, int(body), other_v)
                 closing, body, other_v = best
-                kind = CONTACT_KINDS[self.touch_kinds[body]]
+                kind = COLLISION_KINDS[self.touch_kinds[body]]
                 info.update({"with": kind, "other_speed_mps": float(np.hypot(*other_v)), "closing_speed_mps": closing})
                 if kind == "person":
                     person = int(self.touch_slots[body])
@@ -310,7 +308,7 @@ class PhysicsWorld:
 
     def _body_velocity(self, row: int, body: int) -> np.ndarray:
         """(2,) velocity (m/s) over the last period of the touchable body ``body`` (0: the structure)."""
-        kind = CONTACT_KINDS[self.touch_kinds[body]]
+        kind = COLLISION_KINDS[self.touch_kinds[body]]
         slot = int(self.touch_slots[body])
         if kind == "person":
             return self.people.velocity_xy[row, slot].copy()

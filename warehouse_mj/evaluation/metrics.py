@@ -23,7 +23,8 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 from scipy import stats
 
-from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.densities import DENSITY_NAMES, PEOPLE_BEHAVIOURS
+from warehouse_mj.interface import COLLISION_KINDS, UNKNOWN_COLLISION_KIND
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents
 
 CONFIDENCE_LEVEL = 0.95
@@ -101,17 +102,11 @@ def heading_oscillations(yaw_rate_radps: Sequence[float], threshold_radps: float
 
 
 # ----- what a record says about its people and its collision ------------------------------------
-# The environment's default people behaviour, which the other behaviours are compared against.
-DEFAULT_PEOPLE_BEHAVIOUR = "mixed"
-# The order rows are listed in: the default mix first, then the two pure behaviours.
-PEOPLE_BEHAVIOUR_ORDER: tuple[str, ...] = (DEFAULT_PEOPLE_BEHAVIOUR, "attentive", "oblivious")
+# The behaviours (default mix first: the others are compared against it) and what a collision can
+# be attributed to come from their one definition (densities.py, interface.py); a record without
+# attribution (written before collisions were attributed) has kind UNKNOWN_COLLISION_KIND.
 # Records written before the people could notice the robot had everybody oblivious.
 PEOPLE_BEHAVIOUR_OF_OLD_RECORDS = "oblivious"
-# What a collision can be attributed to ("static": racks, walls, stations).
-COLLISION_KINDS: tuple[str, ...] = ("person", "agv", "debris", "static")
-# The kind of a collision whose record carries no attribution (written before collisions were
-# attributed) or one this version does not know.
-UNKNOWN_COLLISION_KIND = "unknown"
 
 
 def randomization_of(record: dict) -> str:
@@ -232,7 +227,7 @@ def summarize(records: Iterable[dict]) -> list[dict]:
 
 
 _DENSITY_ORDER = {name: rank for rank, name in enumerate(DENSITY_NAMES)}
-_PEOPLE_ORDER = {name: rank for rank, name in enumerate(PEOPLE_BEHAVIOUR_ORDER)}
+_PEOPLE_ORDER = {name: rank for rank, name in enumerate(PEOPLE_BEHAVIOURS)}
 
 
 def density_rank(density: str) -> int:

@@ -17,16 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from warehouse_mj.evaluation.metrics import (
-    COLLISION_KINDS,
-    DEFAULT_PEOPLE_BEHAVIOUR,
-    UNKNOWN_COLLISION_KIND,
-    density_rank,
-    people_behaviour_of,
-    randomization_of,
-    summarize,
-)
+from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR
+from warehouse_mj.evaluation.metrics import density_rank, people_behaviour_of, randomization_of, summarize
 from warehouse_mj.fileio import write_bytes_atomic, write_text_atomic
+from warehouse_mj.interface import COLLISION_KINDS, UNKNOWN_COLLISION_KIND
 
 SUMMARY_FILE = "summary.json"
 TABLE_FILE = "table.md"
