@@ -169,11 +169,11 @@ def test_people_behaviours_are_rows_of_their_own_in_order():
     assert [(r["randomization"], r["people"], r["density"], r["episodes"]) for r in rows] == [
         ("nominal", "mixed", "low", 2),
         ("nominal", "mixed", "high", 4),
-        ("nominal", "attentive", "high", 2),
         ("nominal", "oblivious", "high", 3),
+        ("nominal", "attentive", "high", 2),
         ("sim2real", "mixed", "high", 2),
-    ]
-    assert rows[2]["collision_rate"] == 1.0 and rows[1]["collision_rate"] == 0.0
+    ]  # the behaviours in warehouse_mj.densities.PEOPLE_BEHAVIOURS order, the default mix first
+    assert rows[3]["collision_rate"] == 1.0 and rows[1]["collision_rate"] == 0.0
 
 
 def test_shuffled_records_give_identical_summaries():
@@ -273,8 +273,8 @@ def test_write_report_writes_the_people_effect_and_the_collision_plot(tmp_path):
     rows = write_report(records, tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["rows"] == json.loads(json.dumps(rows))
-    assert [e["people"] for e in summary["people_effect"]] == ["attentive", "oblivious"]
-    assert summary["people_effect"][1]["moving_collision_rate"] is None
+    assert [e["people"] for e in summary["people_effect"]] == ["oblivious", "attentive"]
+    assert summary["people_effect"][0]["moving_collision_rate"] is None  # the oblivious run is unattributed
     plots = tmp_path / "plots"
     assert (plots / "collisions_by_kind.png").read_bytes()[:4] == b"\x89PNG"
     for people in ("mixed", "attentive", "oblivious"):

@@ -1,10 +1,12 @@
 """The seeded episode set of an evaluation: which layout and which episode, for a seed and density.
 
 Every policy evaluated with the same seed, density and episode count faces the same layouts,
-starts, goals, debris and obstacle motions (a paired comparison): an episode's content is a
-function of (layout seed, environment seed, episode index) only, and obstacles never react to
-the robot. Evaluation layouts come from seeds at or above EVAL_LAYOUT_SEED_BASE; training
-configurations use smaller layout seeds, so the two never share a warehouse.
+starts, goals, debris, AGV motions and people (a paired comparison): an episode's content is a
+function of (layout seed, environment seed, episode index) only. AGVs and distracted people never
+react to the robot; attentive people react to it by fixed rules on the same random numbers, so
+two policies meet the same people with the same intentions. Evaluation layouts come from seeds at
+or above EVAL_LAYOUT_SEED_BASE; training configurations use smaller layout seeds, so the two never
+share a warehouse.
 """
 
 from __future__ import annotations

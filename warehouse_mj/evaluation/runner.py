@@ -328,13 +328,13 @@ def run_evaluation(spec: EvalSpec, out_dir: Path, resume: bool, workers: int, pr
     total = sum(len(t.episodes) for t in tasks)
     _truncate_torn_line(path)
     with open(path, "a") as handle:
-        for record in _results(tasks, workers, total, progress):
+        for record in task_records(tasks, workers, total, progress):
             record["run_fingerprint"] = fingerprint
             _append(handle, record)
     return path
 
 
-def _results(tasks: list[Task], workers: int, total: int, progress: bool) -> Iterator[dict]:
+def task_records(tasks: list[Task], workers: int, total: int, progress: bool) -> Iterator[dict]:
     """Records as tasks finish, from a pool of worker processes (or in-process for one worker)."""
     from tqdm import tqdm
 

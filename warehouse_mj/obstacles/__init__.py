@@ -2,7 +2,9 @@
 
 Three kinds, after the paper the project follows:
 
-* people (``PeopleSim``): non-cooperative walkers on random walks through the free floor;
+* people (``PeopleSim``): walkers on random walks through the free floor, attentive (they notice
+  a robot in view and give way, ``obstacles.attention``) or distracted (the paper's
+  non-cooperative humans);
 * AGVs (``AGVSim``): vehicles on the layout's fixed, intersecting loops that do not yield to
   the robot but never collide among themselves (car-following and crossing reservations);
 * debris (``place_debris``): small static boxes dropped in the narrow aisles at each reset.
