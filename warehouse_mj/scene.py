@@ -91,6 +91,18 @@ def _add_obstacle(
     return body
 
 
+def _chassis_sensor(spec: mujoco.MjSpec, name: str, kind: mujoco.mjtSensor, body_name: str) -> mujoco.MjsSensor:
+    """A sensor between the robot's chassis geom and body ``body_name`` (clearance, contact)."""
+    return spec.add_sensor(
+        name=name,
+        type=kind,
+        objtype=mujoco.mjtObj.mjOBJ_GEOM,
+        objname=assets.CHASSIS_GEOM,
+        reftype=mujoco.mjtObj.mjOBJ_BODY,
+        refname=body_name,
+    )
+
+
 def build_scene_spec(layout: Layout, robot: RobotSpec, options: SceneOptions) -> mujoco.MjSpec:
     """The layout's spec with obstacle slots, latency buffers and clearance sensors added."""
     spec = build_spec(layout, robot)
@@ -143,29 +155,16 @@ def build_scene_spec(layout: Layout, robot: RobotSpec, options: SceneOptions) ->
             DEBRIS_RGBA,
         )
         obstacle_bodies.append(body.name)
-    for body_name in [STRUCTURE_BODY, *obstacle_bodies]:
-        sensor = spec.add_sensor(
-            name=f"clearance_{body_name}",
-            type=mujoco.mjtSensor.mjSENS_GEOMDIST,
-            objtype=mujoco.mjtObj.mjOBJ_GEOM,
-            objname=assets.CHASSIS_GEOM,
-            reftype=mujoco.mjtObj.mjOBJ_BODY,
-            refname=body_name,
-            cutoff=options.clearance_cutoff_m,
-        )
+    bodies = [STRUCTURE_BODY, *obstacle_bodies]
+    for body_name in bodies:
+        sensor = _chassis_sensor(spec, f"clearance_{body_name}", mujoco.mjtSensor.mjSENS_GEOMDIST, body_name)
+        sensor.cutoff = options.clearance_cutoff_m
         sensor.nsample = 1
         sensor.interval = [period, phase]
-    for body_name in [STRUCTURE_BODY, *obstacle_bodies]:
+    for body_name in bodies:
         # What the bumper touched: one contact sensor per body it can touch, evaluated every
         # physics step like the bumper; the normal (chassis towards the body) gives the closing speed.
-        sensor = spec.add_sensor(
-            name=f"touch_{body_name}",
-            type=mujoco.mjtSensor.mjSENS_CONTACT,
-            objtype=mujoco.mjtObj.mjOBJ_GEOM,
-            objname=assets.CHASSIS_GEOM,
-            reftype=mujoco.mjtObj.mjOBJ_BODY,
-            refname=body_name,
-        )
+        sensor = _chassis_sensor(spec, f"touch_{body_name}", mujoco.mjtSensor.mjSENS_CONTACT, body_name)
         sensor.intprm = [_CONTACT_FOUND | _CONTACT_NORMAL, 0, 1]  # data "found normal", one contact
     return spec
 
