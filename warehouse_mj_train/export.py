@@ -11,7 +11,11 @@ atomically. The model's ``metadata_props["warehouse_mj"]`` holds the checkpoint'
 scan stack depth, the speed limits and the action box, from the robot's MJCF at export time), which
 is what ``warehouse_mj.deploy.PolicyRunner`` rebuilds the observation from on a robot.
 
-Importing this module costs nothing heavy: torch is imported by ``export_onnx``.
+``export_policy_module`` is the one export path: the PPO checkpoints' ``export_onnx`` and the DDPG
+baseline's exporter (``warehouse_mj_train.ddpg``) both hand it a deployment module and its
+metadata, so every ``policy.onnx`` has the same inputs, output, metadata and checks.
+
+Importing this module costs nothing heavy: torch is imported by the exporters.
 """
 
 from __future__ import annotations
@@ -48,19 +52,44 @@ def export_onnx(checkpoint_path: str | Path, onnx_path: str | Path, robot: Robot
     from another exporter is left alone: the new file does not refer to it.
     """
     import torch
-    from torch.export import Dim
 
-    from warehouse_mj.robot import load_robot_spec
     from warehouse_mj_train.checkpoint import load_actor
 
-    checkpoint_path, onnx_path = Path(checkpoint_path), Path(onnx_path)
+    checkpoint_path = Path(checkpoint_path)
     actor, meta = load_actor(checkpoint_path)
     if not hasattr(actor, "export_module"):
         raise UserError(f"{checkpoint_path}: a {type(actor).__name__} actor has no ONNX export (ScanModel has)")
-    deploy = _deploy_spec(robot or load_robot_spec(), meta, checkpoint_path)
     module = actor.export_module(
         torch.tensor(meta["action_low"], dtype=torch.float32), torch.tensor(meta["action_high"], dtype=torch.float32)
     )
+    return export_policy_module(module, meta, onnx_path, checkpoint_path, robot)
+
+
+def export_policy_module(
+    module: Any,
+    meta: Mapping[str, Any],
+    onnx_path: str | Path,
+    source: str | Path,
+    robot: RobotSpec | None = None,
+) -> Path:
+    """Export a deterministic actor module to one ONNX file: the one path every trainer's export takes.
+
+    ``module`` is a deployment copy in eval mode on the CPU with ``forward(scan, *groups_1d) ->
+    action`` already in the action box, ``get_dummy_inputs()`` and ``input_names`` (as
+    ``ScanModelExport`` and the DDPG baseline's ``DdpgActorExport``); ``meta`` is its policy
+    metadata (``warehouse_mj_train.checkpoint.policy_metadata``), written into the file with the
+    robot's deploy block; ``source`` is the file it was exported from (a checkpoint: errors name
+    it, the metadata keeps its name).
+    The observation is checked against the robot, the graph against the module, and the file is
+    written atomically (see ``export_onnx``).
+    """
+    import torch
+    from torch.export import Dim
+
+    from warehouse_mj.robot import load_robot_spec
+
+    onnx_path = Path(onnx_path)
+    deploy = _deploy_spec(robot or load_robot_spec(), meta, source)
     dummy = module.get_dummy_inputs()
     batch = Dim("batch")
     # forward(scan, *groups_1d): the dynamic shapes mirror that (tensor, tuple-of-tensors) structure.
@@ -87,7 +116,7 @@ def export_onnx(checkpoint_path: str | Path, onnx_path: str | Path, robot: Robot
     proto = program.model_proto
     info = {
         **meta,
-        "source_checkpoint": checkpoint_path.name,
+        "source_checkpoint": Path(source).name,
         "inputs": module.input_names,
         "output": ACTION_OUTPUT,
         DEPLOY_KEY: deploy.to_dict(),
@@ -116,7 +145,7 @@ def _verify(data: bytes, module: Any, meta: Mapping[str, Any]) -> None:
             raise RuntimeError(f"ONNX export does not reproduce the torch actor (batch {n}); not writing it")
 
 
-def _deploy_spec(robot: RobotSpec, meta: Mapping[str, Any], checkpoint_path: Path) -> DeploySpec:
+def _deploy_spec(robot: RobotSpec, meta: Mapping[str, Any], checkpoint_path: Path | str) -> DeploySpec:
     """The robot's deploy block, after checking that the checkpoint's observation is the one it makes."""
     shapes = {g: [int(d) for d in s] for g, s in meta["obs_shapes"].items()}
     scan_shape = shapes.get("scan", [])

@@ -1,4 +1,4 @@
-"""A run's logs: TensorBoard scalars in ``RUN/tensorboard`` and one JSON line per iteration in ``RUN/progress.jsonl``.
+"""A run's folder and logs: TensorBoard scalars in ``RUN/tensorboard``, a JSON line per iteration in ``progress.jsonl``.
 
 Each figure is logged under its own name, as MuJoCo Playground logs reward terms one by one:
 ``episode/success``, ``episode/collision``, ``episode/timeout`` and ``episode/near_misses`` (this
@@ -7,6 +7,13 @@ what was hit, ``rolling/collision_person`` ..., and ``rolling/collision_moving``
 ``near_miss/mean_penalty``, ``loss/*`` (rsl-rl's), ``time/*`` and ``perf/env_steps_per_s``.
 ``progress.jsonl`` holds the same per iteration with the wall-clock minutes and env steps so far,
 the data of a learning curve; each line is flushed as it is written, so a killed run keeps them.
+The DDPG baseline (``warehouse_mj_train.ddpg``) writes its own figures through ``RunLogger.write``,
+with the same ``minutes``, ``env_steps``, ``rolling/*`` and ``perf/env_steps_per_s`` keys, so that
+``tools/learning_curve.py`` reads both.
+
+Both trainers share the run folder's rules (``prepare_run_dir``: the resolved settings in
+``RUN/settings.json``, a resumed folder checked against them) and the rolling figures over the last
+finished episodes (``rolling_figures``).
 """
 
 from __future__ import annotations
@@ -15,12 +22,72 @@ import json
 import math
 import os
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.fileio import write_text_atomic
+from warehouse_mj.interface import COLLISION_KINDS
 
 PROGRESS_FILE = "progress.jsonl"
+SETTINGS_FILE = "settings.json"
+ROLLING_WINDOW = 200  # finished episodes in the rolling figures
+
+
+def prepare_run_dir(run_dir: Path, settings: Mapping[str, Any], resume: bool) -> None:
+    """Create the folder, or check that a resumed one was made with these settings; write them.
+
+    A folder that already holds a run is refused unless ``resume``; a resumed one whose saved
+    settings differ from ``settings`` in anything but the budget (``settings.fingerprint``) is
+    refused with one line naming the keys that differ.
+    """
+    from warehouse_mj_train import settings as run_settings
+
+    run_dir = Path(run_dir)
+    if run_dir.exists() and not run_dir.is_dir():
+        raise UserError(f"--out {run_dir} exists and is not a folder")
+    saved_path = run_dir / SETTINGS_FILE
+    if saved_path.exists():
+        if not resume:
+            raise UserError(f"{run_dir} already holds a training run: pass --resume to continue it, or another --out")
+        try:
+            saved = json.loads(saved_path.read_text())
+        except (OSError, ValueError) as exc:
+            raise UserError(f"{saved_path} is unreadable: {one_line(exc)}") from None
+        if run_settings.fingerprint(saved) != run_settings.fingerprint(settings):
+            changed = sorted(k for k in set(saved) | set(settings) if saved.get(k) != settings.get(k))
+            raise UserError(
+                f"{run_dir} was made with other settings ({', '.join(changed)} differ); "
+                "resume with the same preset and options, or train into another --out"
+            )
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(saved_path, json.dumps(settings, indent=1, sort_keys=True) + "\n")
+    except OSError as exc:
+        raise UserError(f"cannot write the run folder {run_dir}: {exc.strerror or one_line(exc)}") from None
+
+
+def rolling_figures(recent: Sequence[Mapping[str, Any]]) -> dict[str, float]:
+    """Success, collision and near-misses per episode over the given finished episodes' summaries.
+
+    Also the collision rate split by what was hit (``collision_person``, ``collision_agv``,
+    ...) and ``collision_moving``, the collisions with the robot moving (issue 11's
+    attribution), each a share of all those episodes. NaN for every figure when there are none.
+    """
+    kinds = [f"collision_{kind}" for kind in COLLISION_KINDS]
+    if not recent:
+        return dict.fromkeys(["success", "collision", "near_misses", *kinds, "collision_moving"], math.nan)
+    outcomes = [e["outcome"] for e in recent]
+    hits = [e["collision"] for e in recent if e["outcome"] == "collision" and e.get("collision")]
+    count = len(recent)
+    return {
+        "success": outcomes.count("success") / count,
+        "collision": outcomes.count("collision") / count,
+        "near_misses": sum(e["near_misses"] for e in recent) / count,
+        **{f"collision_{kind}": sum(h["with"] == kind for h in hits) / count for kind in COLLISION_KINDS},
+        "collision_moving": sum(not h["robot_standing"] for h in hits) / count,
+    }
 
 
 class RunLogger:
@@ -64,20 +131,24 @@ class RunLogger:
             "perf/env_steps_per_s": rate,
             **{f"loss/{k}": v for k, v in stats.losses.items()},
         }
+        minutes = self._minutes_before + (time.perf_counter() - self._start) / 60.0
+        self.write(step, figures, minutes, self._steps_before + self._steps)
+        return rate
+
+    def write(self, iteration: int, figures: Mapping[str, Any], minutes: float, env_steps: int) -> None:
+        """One progress line and its TensorBoard scalars at ``iteration`` (NaN figures: null, no scalar)."""
         for name, value in figures.items():
             if not (isinstance(value, float) and math.isnan(value)):
-                self.writer.add_scalar(name, value, step)
-        minutes = self._minutes_before + (time.perf_counter() - self._start) / 60.0
+                self.writer.add_scalar(name, value, iteration)
         line = {
-            "iteration": step,
+            "iteration": iteration,
             "minutes": round(minutes, 3),
-            "env_steps": self._steps_before + self._steps,
+            "env_steps": int(env_steps),
             **{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in figures.items()},
         }
         self.progress.write(json.dumps(line) + "\n")
         self.progress.flush()
         os.fsync(self.progress.fileno())
-        return rate
 
     def close(self) -> None:
         """Flush and close the TensorBoard writer and the progress file."""

@@ -7,7 +7,10 @@ A preset (``training/presets/<name>.yaml``, or a user's copy) holds everything a
 - ``envs``: how many environments step together; ``rollout_steps``: steps per environment per iteration;
 - ``iterations``: the default budget; ``torch_threads``: threads of the update;
 - ``near_miss_advantage``: ``mode`` (off, step, gae) and the ``lambda_schedule``;
-- ``ppo``: rsl-rl PPO's arguments; ``actor`` / ``critic``: the networks (rsl-rl model configs).
+- ``ppo``: rsl-rl PPO's arguments; ``actor`` / ``critic``: the networks (rsl-rl model configs);
+- ``algorithm``: optional, ``ppo``. A preset with ``algorithm: ddpg`` is the DDPG baseline's, with
+  settings of its own (``warehouse_mj_train.ddpg_settings``); both share ``check_env``,
+  ``fill_range_max``, ``env_config`` and ``fingerprint`` from here.
 
 Command-line options override a few of them (``--envs``, ``--randomization``, ``--iterations``,
 ``--seed``); the resolved dict is saved beside the checkpoints, and ``--resume`` refuses a folder
@@ -25,6 +28,7 @@ from typing import Any
 from warehouse_mj.errors import UserError
 
 TOP_LEVEL_KEYS = (
+    "algorithm",
     "preset",
     "description",
     "env",
@@ -38,8 +42,9 @@ TOP_LEVEL_KEYS = (
     "actor",
     "critic",
 )
-# Settings that may change between a run and its resumption: how long it runs and how often it saves.
-RESUMABLE_CHANGES = ("iterations",)
+# Settings that may change between a run and its resumption: how long it runs (PPO's iterations,
+# the DDPG baseline's minutes; a key a run does not have changes nothing in its fingerprint).
+RESUMABLE_CHANGES = ("iterations", "minutes")
 ALGORITHM_CLASS = "warehouse_mj_train.ppo:NearMissPPO"
 PPO_KEYS = (
     "num_learning_epochs",
@@ -72,7 +77,10 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     unknown = sorted(set(settings) - set(TOP_LEVEL_KEYS))
     if unknown:
         raise UserError(f"{source}: unknown training setting {unknown[0]!r}; known: {', '.join(TOP_LEVEL_KEYS)}")
-    missing = [k for k in TOP_LEVEL_KEYS if k not in settings and k not in ("preset", "description", "seed")]
+    optional = ("algorithm", "preset", "description", "seed")
+    missing = [k for k in TOP_LEVEL_KEYS if k not in settings and k not in optional]
+    if settings.get("algorithm", "ppo") != "ppo":
+        raise UserError(f"{source}: these are PPO settings; algorithm must be ppo, got {settings['algorithm']!r}")
     if missing:
         raise UserError(f"{source}: missing training setting {missing[0]!r}")
     out = copy.deepcopy(dict(settings))
@@ -86,19 +94,7 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     for key in ("env", "near_miss_advantage", "ppo", "actor", "critic"):
         if not isinstance(out[key], dict):
             raise UserError(f"{source}: {key} must be a mapping, got {type(out[key]).__name__}")
-    from warehouse_mj.env.config import EnvConfig
-
-    env = dict(out["env"])
-    if "seed" in env:
-        raise UserError(f"{source}: env.seed is set by the run's seed (top-level 'seed' or --seed)")
-    if isinstance(env.get("layout_seeds"), list):
-        env["layout_seeds"] = tuple(env["layout_seeds"])
-    config = EnvConfig.from_dict({**env, "seed": seed}, f"{source}: env")
-    from warehouse_mj.nearmiss import NearMissConfig
-    from warehouse_mj.randomization import RandomizationPreset
-
-    RandomizationPreset.load(config.randomization)  # a bad name fails here, before the run folder exists
-    NearMissConfig.load(config.near_miss)
+    check_env(out["env"], seed, source)
     unknown = sorted(set(out["ppo"]) - set(PPO_KEYS))
     if unknown:
         raise UserError(f"{source}: unknown ppo setting {unknown[0]!r}; known: {', '.join(PPO_KEYS)}")
@@ -122,19 +118,43 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
         LambdaSchedule(**schedule)
     except (TypeError, ValueError) as exc:
         raise UserError(f"{source}: near_miss_advantage.lambda_schedule: {exc}") from None
-    from warehouse_mj.robot import load_robot_spec
-
-    range_max_m = load_robot_spec().lidar_range_max_m
     for key in ("actor", "critic"):
         if "class_name" not in out[key]:
             raise UserError(f"{source}: {key} needs a class_name (e.g. warehouse_mj_train.models:ScanModel)")
-        # the scan's scale is the robot's lidar range: from the MJCF, never typed into a preset
-        given = out[key].setdefault("range_max_m", range_max_m)
-        if given != range_max_m:
-            raise UserError(
-                f"{source}: {key}.range_max_m is the lidar range of the robot's MJCF ({range_max_m} m), got {given!r}"
-            )
+        fill_range_max(out[key], key, source)
     return out
+
+
+def check_env(env_values: Mapping[str, Any], seed: int, source: str) -> None:
+    """Refuse a bad ``env`` block with one line, before any run folder exists (every algorithm's presets)."""
+    from warehouse_mj.env.config import EnvConfig
+
+    env = dict(env_values)
+    if "seed" in env:
+        raise UserError(f"{source}: env.seed is set by the run's seed (top-level 'seed' or --seed)")
+    if isinstance(env.get("layout_seeds"), list):
+        env["layout_seeds"] = tuple(env["layout_seeds"])
+    config = EnvConfig.from_dict({**env, "seed": seed}, f"{source}: env")
+    from warehouse_mj.nearmiss import NearMissConfig
+    from warehouse_mj.randomization import RandomizationPreset
+
+    RandomizationPreset.load(config.randomization)  # a bad name fails here, before the run folder exists
+    NearMissConfig.load(config.near_miss)
+
+
+def fill_range_max(model_cfg: dict[str, Any], key: str, source: str) -> None:
+    """Set ``model_cfg["range_max_m"]`` to the lidar range of the robot's MJCF; refuse a preset that says otherwise.
+
+    The scan's scale is a robot parameter: it comes from the MJCF, never typed into a preset.
+    """
+    from warehouse_mj.robot import load_robot_spec
+
+    range_max_m = load_robot_spec().lidar_range_max_m
+    given = model_cfg.setdefault("range_max_m", range_max_m)
+    if given != range_max_m:
+        raise UserError(
+            f"{source}: {key}.range_max_m is the lidar range of the robot's MJCF ({range_max_m} m), got {given!r}"
+        )
 
 
 def env_config(settings: Mapping[str, Any]):

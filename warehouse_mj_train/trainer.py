@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
 import math
 import re
 import time
@@ -37,12 +36,12 @@ import numpy as np
 import torch
 
 from warehouse_mj.errors import UserError, one_line
-from warehouse_mj.fileio import write_text_atomic
-from warehouse_mj.interface import COLLISION_KINDS
 from warehouse_mj_train import settings as run_settings
+from warehouse_mj_train.runlog import ROLLING_WINDOW, SETTINGS_FILE, prepare_run_dir, rolling_figures
 from warehouse_mj_train.vecenv import OBS_GROUPS
 
-SETTINGS_FILE = "settings.json"
+__all__ = ["ONNX_FILE", "SETTINGS_FILE", "IterationStats", "Trainer", "latest_checkpoint"]
+
 ONNX_FILE = "policy.onnx"
 _CHECKPOINT = re.compile(r"^model_(\d+)\.pt$")
 
@@ -118,35 +117,12 @@ class Trainer:
                 self.alg.load(loaded, None, strict=True)
             except (RuntimeError, ValueError, KeyError) as exc:
                 raise UserError(f"{self.run_dir}: cannot resume from its checkpoint: {one_line(exc)}") from None
-        self.recent: deque[dict] = deque(maxlen=200)  # finished episodes, for the progress figures
+        self.recent: deque[dict] = deque(maxlen=ROLLING_WINDOW)  # finished episodes, for the progress figures
 
     # ----- the run folder --------------------------------------------------------------------
     def _prepare_run_dir(self, resume: bool) -> None:
         """Create the folder, or check that a resumed one was made with these settings."""
-        run_dir = self.run_dir
-        if run_dir.exists() and not run_dir.is_dir():
-            raise UserError(f"--out {run_dir} exists and is not a folder")
-        saved_path = run_dir / SETTINGS_FILE
-        if saved_path.exists():
-            if not resume:
-                raise UserError(
-                    f"{run_dir} already holds a training run: pass --resume to continue it, or another --out"
-                )
-            try:
-                saved = json.loads(saved_path.read_text())
-            except (OSError, ValueError) as exc:
-                raise UserError(f"{saved_path} is unreadable: {one_line(exc)}") from None
-            if run_settings.fingerprint(saved) != run_settings.fingerprint(self.settings):
-                changed = sorted(k for k in set(saved) | set(self.settings) if saved.get(k) != self.settings.get(k))
-                raise UserError(
-                    f"{run_dir} was made with other settings ({', '.join(changed)} differ); "
-                    "resume with the same preset and options, or train into another --out"
-                )
-        try:
-            run_dir.mkdir(parents=True, exist_ok=True)
-            write_text_atomic(saved_path, json.dumps(self.settings, indent=1, sort_keys=True) + "\n")
-        except OSError as exc:
-            raise UserError(f"cannot write the run folder {run_dir}: {exc.strerror or one_line(exc)}") from None
+        prepare_run_dir(self.run_dir, self.settings, resume)
 
     # ----- the loop --------------------------------------------------------------------------
     def iteration(self, index: int) -> IterationStats:
@@ -197,23 +173,10 @@ class Trainer:
     def rolling(self) -> dict[str, float]:
         """Success, collision and near-misses per episode over the last 200 finished episodes.
 
-        Also the collision rate split by what was hit (``collision_person``, ``collision_agv``,
-        ...) and ``collision_moving``, the collisions with the robot moving (issue 11's
-        attribution), each a share of all those episodes.
+        Also the collision rate split by what was hit and with the robot moving
+        (``warehouse_mj_train.runlog.rolling_figures``, shared with the DDPG baseline).
         """
-        recent = list(self.recent)
-        kinds = [f"collision_{kind}" for kind in COLLISION_KINDS]
-        if not recent:
-            return dict.fromkeys(["success", "collision", "near_misses", *kinds, "collision_moving"], math.nan)
-        outcomes = [e["outcome"] for e in recent]
-        hits = [e["collision"] for e in recent if e["outcome"] == "collision" and e.get("collision")]
-        return {
-            "success": outcomes.count("success") / len(recent),
-            "collision": outcomes.count("collision") / len(recent),
-            "near_misses": float(np.mean([e["near_misses"] for e in recent])),
-            **{f"collision_{kind}": sum(h["with"] == kind for h in hits) / len(recent) for kind in COLLISION_KINDS},
-            "collision_moving": sum(not h["robot_standing"] for h in hits) / len(recent),
-        }
+        return rolling_figures(list(self.recent))
 
     def train(
         self,
