@@ -2,7 +2,8 @@
 
 Reads the per-iteration lines ``warehouse-mj train`` writes and prints, at every ``--every``
 minutes of training wall time, the rolling figures (the last 200 finished episodes), lambda and
-the env steps so far, as a markdown table (``--json`` for JSON instead).
+the env steps so far, as a markdown table (``--json`` for JSON instead). A DDPG baseline run
+(``ddpg_binary``) has no lambda (``-``); its lines also hold ``gradient_steps`` (``--json``).
 
     .venv/bin/python tools/learning_curve.py runs/NAME [--every 2] [--json]
 """
@@ -27,6 +28,12 @@ def curve(run_dir: Path, every_min: float) -> list[dict]:
     return rows
 
 
+def _lambda(row: dict) -> str:
+    """The near-miss weight of a PPO run's line; "-" for a run without one (the DDPG baseline)."""
+    value = row.get("near_miss/lambda")
+    return "-" if value is None else f"{value:.2f}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
@@ -44,7 +51,7 @@ def main() -> None:
     for r in rows:
         print(
             f"| {r['minutes']:.1f} | {r['iteration']} | {r['env_steps'] / 1e6:.2f}M | {100 * r['rolling/success']:.1f} "
-            f"| {100 * r['rolling/collision']:.1f} | {r['rolling/near_misses']:.2f} | {r['near_miss/lambda']:.2f} "
+            f"| {100 * r['rolling/collision']:.1f} | {r['rolling/near_misses']:.2f} | {_lambda(r)} "
             f"| {r['perf/env_steps_per_s']:.0f} |"
         )
 

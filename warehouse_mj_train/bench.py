@@ -21,6 +21,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from warehouse_mj.errors import UserError
+
 
 def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int = 6) -> dict[str, Any]:
     """The benchmark's JSON document (see the module docstring)."""
@@ -28,6 +30,11 @@ def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int =
     from warehouse_mj_train.trainer import Trainer
 
     settings = load_training_preset(preset, envs=envs)
+    if settings.get("algorithm") == "ddpg":
+        raise UserError(
+            f"bench --train times the PPO trainer's iterations; {preset} is a ddpg preset "
+            "(its progress.jsonl logs env-steps/s and gradient-steps/s)"
+        )
     with tempfile.TemporaryDirectory(prefix="warehouse-mj-bench-train-") as folder:
         trainer = Trainer(settings, Path(folder))
         try:

@@ -1,5 +1,11 @@
 """``warehouse-mj train``: PPO with the near-miss advantage from a preset, checkpointed and resumable.
 
+A preset with ``algorithm: ddpg`` (``ddpg_binary``, the paper's binary DDPG baseline) runs
+Stable-Baselines3's DDPG instead (``warehouse_mj_train.ddpg``) for a wall-clock budget
+(``--minutes``, checkpoints every ``--checkpoint-minutes``); PPO presets run for ``--iterations``
+and checkpoint every ``--checkpoint-every`` iterations. An option of the other algorithm is
+refused with one line. Stable-Baselines3 is imported only when a DDPG preset runs.
+
 The training side registers this command with the ``warehouse-mj`` CLI through the package entry
 point ``warehouse_mj.commands`` (pyproject.toml), so the simulation package never imports the
 training code. Like every command: ``add_arguments`` and ``run``, heavy imports inside ``run``,
@@ -12,10 +18,28 @@ import argparse
 import math
 from pathlib import Path
 
+from warehouse_mj import validation
 from warehouse_mj.cli.argtypes import non_negative_int, positive_int
 from warehouse_mj.densities import PEOPLE_BEHAVIOURS
+from warehouse_mj.errors import UserError
 
-HELP = "train a policy with PPO and the near-miss advantage (presets: near_miss, binary, reward_shaped)"
+HELP = (
+    "train a policy with PPO and the near-miss advantage (presets: near_miss, binary, reward_shaped) "
+    "or the binary DDPG baseline (ddpg_binary)"
+)
+DEFAULT_CHECKPOINT_EVERY = 50  # PPO iterations
+
+
+def positive_minutes(text: str) -> float:
+    """A finite number of minutes > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number of minutes: {text!r}") from None
+    try:
+        return validation.positive(value)
+    except UserError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,9 +53,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--envs", type=positive_int, help="environments stepped together (default: the preset's)")
     parser.add_argument("--iterations", type=positive_int, help="total PPO iterations (default: the preset's budget)")
+    parser.add_argument(
+        "--minutes", type=positive_minutes, help="DDPG: total training minutes, across --resume (default: the preset's)"
+    )
     parser.add_argument("--seed", type=non_negative_int, help="training seed (default: the preset's, 0)")
     parser.add_argument(
-        "--checkpoint-every", type=positive_int, default=50, help="iterations between checkpoints (default: 50)"
+        "--checkpoint-every",
+        type=positive_int,
+        help=f"PPO: iterations between checkpoints (default: {DEFAULT_CHECKPOINT_EVERY})",
+    )
+    parser.add_argument(
+        "--checkpoint-minutes",
+        type=positive_minutes,
+        help="DDPG: training minutes between checkpoints (default: the preset's)",
     )
     parser.add_argument("--resume", action="store_true", help="continue the run in --out from its newest checkpoint")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="run folder (checkpoints, logs, ONNX)")
@@ -39,12 +73,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Train, checkpointing every --checkpoint-every iterations; export policy.onnx at the end."""
-    from tqdm import tqdm
-
+    """Train, checkpointing as the preset's algorithm does; export policy.onnx at the end."""
     from warehouse_mj_train.presets import load_training_preset
-    from warehouse_mj_train.runlog import RunLogger
-    from warehouse_mj_train.trainer import ONNX_FILE, Trainer
 
     settings = load_training_preset(
         args.preset,
@@ -52,8 +82,27 @@ def run(args: argparse.Namespace) -> int:
         people=args.people,
         envs=args.envs,
         iterations=args.iterations,
+        minutes=args.minutes,
+        checkpoint_minutes=args.checkpoint_minutes,
         seed=args.seed,
     )
+    if settings.get("algorithm") == "ddpg":
+        if args.checkpoint_every is not None:
+            raise UserError(
+                "--checkpoint-every counts PPO iterations; a ddpg preset checkpoints by --checkpoint-minutes"
+            )
+        return _run_ddpg(args, settings)
+    return _run_ppo(args, settings)
+
+
+def _run_ppo(args: argparse.Namespace, settings: dict) -> int:
+    """PPO with the near-miss advantage: ``warehouse_mj_train.trainer``."""
+    from tqdm import tqdm
+
+    from warehouse_mj_train.runlog import RunLogger
+    from warehouse_mj_train.trainer import ONNX_FILE, Trainer
+
+    checkpoint_every = args.checkpoint_every or DEFAULT_CHECKPOINT_EVERY
     trainer = Trainer(settings, args.out, resume=args.resume)
     total = settings["iterations"]
     logger = RunLogger(args.out, start_iteration=trainer.start_iteration)
@@ -67,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
             f"success {_pct(rolling['success'])} collision {_pct(rolling['collision'])} "
             f"near-miss/ep {rolling['near_misses']:.2f} lambda {stats.near_miss_lambda:.3f} {rate:,.0f} steps/s"
         )
-        if args.no_progress and (stats.iteration + 1) % args.checkpoint_every == 0:
+        if args.no_progress and (stats.iteration + 1) % checkpoint_every == 0:
             print(
                 f"iteration {stats.iteration + 1}/{total}: success {_pct(rolling['success'])} "
                 f"collision {_pct(rolling['collision'])} near-miss/ep {rolling['near_misses']:.2f} "
@@ -76,12 +125,53 @@ def run(args: argparse.Namespace) -> int:
             )
 
     try:
-        last = trainer.train(total, args.checkpoint_every, on_iteration)
+        last = trainer.train(total, checkpoint_every, on_iteration)
     finally:
         bar.close()
         logger.close()
         trainer.close()
     print(f"trained {settings['preset']} to iteration {total}: {last} and {args.out / ONNX_FILE}")
+    return 0
+
+
+def _run_ddpg(args: argparse.Namespace, settings: dict) -> int:
+    """The binary DDPG baseline (Stable-Baselines3): ``warehouse_mj_train.ddpg``."""
+    if args.iterations is not None:
+        raise UserError("--iterations counts PPO iterations; a ddpg preset's budget is --minutes")
+    from tqdm import tqdm
+
+    from warehouse_mj_train.ddpg import ONNX_FILE, DdpgTrainer
+
+    trainer = DdpgTrainer(settings, args.out, resume=args.resume)
+    total_s = float(settings["minutes"]) * 60.0
+    bar = tqdm(
+        total=round(total_s),
+        initial=min(round(trainer.elapsed_s), round(total_s)),
+        unit="s",
+        disable=args.no_progress,
+        dynamic_ncols=True,
+    )
+
+    def on_progress(line: dict, trainer: DdpgTrainer, at_checkpoint: bool) -> None:
+        bar.update(max(min(round(trainer.elapsed_s), round(total_s)) - bar.n, 0))
+        summary = (
+            f"success {_pct(line['rolling/success'])} collision {_pct(line['rolling/collision'])} "
+            f"near-miss/ep {line['rolling/near_misses']:.2f} {line['perf/env_steps_per_s']:,.0f} env-steps/s "
+            f"{line['perf/gradient_steps_per_s']:,.0f} gradient-steps/s"
+        )
+        bar.set_postfix_str(f"{trainer.env_steps:,} env steps {summary}")
+        if args.no_progress and at_checkpoint:
+            print(f"{trainer.elapsed_s / 60:.1f}/{total_s / 60:g} min, {trainer.env_steps:,} env steps: {summary}")
+
+    try:
+        last = trainer.train(on_progress)
+    finally:
+        bar.close()
+        trainer.close()
+    print(
+        f"trained {settings['preset']} for {trainer.elapsed_s / 60:.1f} min ({trainer.env_steps:,} env steps, "
+        f"{trainer.gradient_steps:,} gradient steps): {last} and {args.out / ONNX_FILE}"
+    )
     return 0
 
 

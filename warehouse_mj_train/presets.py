@@ -1,10 +1,12 @@
 """Training presets: YAML files in the top-level ``training/presets/`` folder, or a user's copy.
 
-A preset is a whole run's settings (``warehouse_mj_train.settings``); the shipped ones are
-``near_miss`` (the method), ``binary`` (lambda = 0, the clean ablation) and ``reward_shaped`` (the
-penalty in the reward). They are read by the project's one preset loader
-(``warehouse_mj.presets.load_preset``), so a name or a path resolve and fail as every other preset.
-The folder sits beside the package in a checkout (``make venv`` installs the project editable).
+A preset is a whole run's settings; the shipped ones are ``near_miss`` (the method), ``binary``
+(lambda = 0, the clean ablation) and ``reward_shaped`` (the penalty in the reward), PPO presets
+(``warehouse_mj_train.settings``), and ``ddpg_binary``, the paper's binary DDPG baseline, whose
+``algorithm: ddpg`` key sends it to its own settings (``warehouse_mj_train.ddpg_settings``). They
+are read by the project's one preset loader (``warehouse_mj.presets.load_preset``), so a name or a
+path resolve and fail as every other preset. The folder sits beside the package in a checkout
+(``make venv`` installs the project editable).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR
+from warehouse_mj.errors import UserError
 from warehouse_mj.presets import PresetKind, load_preset
 from warehouse_mj_train import settings as run_settings
 
@@ -20,16 +23,31 @@ PRESETS_DIR = Path(__file__).resolve().parent.parent / "training" / "presets"
 TRAINING = PresetKind("training", PRESETS_DIR)
 
 
+ALGORITHMS = ("ppo", "ddpg")
+# Each algorithm's budget: the one override of the two that applies to its presets.
+_BUDGET = {"ppo": "iterations", "ddpg": "minutes"}
+
+
 def load_training_preset(name_or_path: str | Path, **overrides: Any) -> dict[str, Any]:
     """A preset's validated settings with command-line ``overrides`` applied (None means: keep the preset's).
 
-    Overrides: ``envs``, ``iterations``, ``seed`` (top level), ``randomization`` and ``people`` (the
-    env's ``randomization`` and ``people_behaviour``). The people's behaviour is always written
-    into the settings (the preset's, else the default mix), so that it is in the run's
-    fingerprint and a resumed run cannot change it by a change of default.
+    Overrides: ``envs``, ``seed`` and the budget (``iterations`` for a PPO preset, ``minutes``
+    for a DDPG one: the other is refused with one line) at the top level; ``randomization`` and
+    ``people`` (the env's ``randomization`` and ``people_behaviour``). The people's behaviour is
+    always written into the settings (the preset's, else the default mix), so that it is in the
+    run's fingerprint and a resumed run cannot change it by a change of default. The preset's
+    ``algorithm`` (default ``ppo``) chooses the validation.
     """
     preset = load_preset(TRAINING, name_or_path)
     values = dict(preset.values)
+    algorithm = values.get("algorithm", "ppo")
+    if algorithm not in ALGORITHMS:
+        raise UserError(f"{preset.source}: algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
+    for other, budget in _BUDGET.items():
+        if other != algorithm and overrides.get(budget) is not None:
+            raise UserError(f"{preset.name} is a {algorithm} preset: its budget is {_BUDGET[algorithm]}, not {budget}")
+        if other != algorithm:
+            overrides.pop(budget, None)
     env = dict(values.get("env") or {}) if isinstance(values.get("env"), dict) else values.get("env")
     randomization = overrides.pop("randomization", None)
     people = overrides.pop("people", None)
@@ -43,6 +61,11 @@ def load_training_preset(name_or_path: str | Path, **overrides: Any) -> dict[str
     for key, value in overrides.items():
         if value is not None:
             values[key] = value
-    settings = run_settings.validate(values, preset.source)
+    if algorithm == "ddpg":
+        from warehouse_mj_train import ddpg_settings
+
+        settings = ddpg_settings.validate(values, preset.source)
+    else:
+        settings = run_settings.validate(values, preset.source)
     settings["preset"] = preset.name
     return settings

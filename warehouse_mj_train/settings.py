@@ -43,8 +43,9 @@ TOP_LEVEL_KEYS = (
     "critic",
 )
 # Settings that may change between a run and its resumption: how long it runs (PPO's iterations,
-# the DDPG baseline's minutes; a key a run does not have changes nothing in its fingerprint).
-RESUMABLE_CHANGES = ("iterations", "minutes")
+# the DDPG baseline's minutes) and how often the DDPG baseline saves; a key a run does not have
+# changes nothing in its fingerprint.
+RESUMABLE_CHANGES = ("iterations", "minutes", "checkpoint_minutes")
 ALGORITHM_CLASS = "warehouse_mj_train.ppo:NearMissPPO"
 PPO_KEYS = (
     "num_learning_epochs",
