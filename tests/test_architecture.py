@@ -26,7 +26,15 @@ def test_the_import_drawing_has_no_cycle_and_no_two_way_dependency():
 
 
 def test_the_simulation_package_never_imports_the_training_code():
-    assert _graph().analyse()["warehouse_mj_imports_training"] == []
+    facts = _graph().analyse()
+    assert facts["warehouse_mj_imports_training"] == []
+    assert facts["warehouse_mj_imports_training_libraries"] == {}  # no torch, rsl-rl, tensordict, SB3
+
+
+def test_the_drawing_sees_training_library_imports(tmp_path):
+    module = tmp_path / "lazy.py"
+    module.write_text("def f():\n    from stable_baselines3 import DDPG\n    import torch.nn\n")
+    assert _graph().library_imports(module, ("torch", "stable_baselines3")) == ["stable_baselines3", "torch"]
 
 
 def test_the_drawing_sees_lazy_imports(tmp_path):

@@ -9,8 +9,9 @@ Package ``__init__`` modules count as their package.
 
 Prints JSON: the module edges' count, the module-level import cycles (imports at module level
 only, the ones that can break an import), the package-level two-way dependencies (any import),
-and whether ``warehouse_mj`` imports the training package. ``--dot FILE`` writes the package
-drawing for Graphviz.
+whether ``warehouse_mj`` imports the training package, and which of its modules import a
+training library (``TRAINING_LIBRARIES``: torch, rsl-rl, tensordict, Stable-Baselines3; none
+may). ``--dot FILE`` writes the package drawing for Graphviz.
 
     .venv/bin/python tools/import_graph.py [--dot imports.dot]
 """
@@ -26,6 +27,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("warehouse_mj", "warehouse_mj_train")
 TRAINING_PACKAGE = "warehouse_mj_train"
+# Third-party libraries only the training package may import: the simulation package stays free of them.
+TRAINING_LIBRARIES = ("torch", "rsl_rl", "tensordict", "stable_baselines3")
 
 
 def module_name(path: Path) -> str:
@@ -81,6 +84,23 @@ def imports_of(name: str, path: Path, modules: dict[str, Path]) -> list[tuple[st
             if resolved and resolved != name:
                 found.append((resolved, id(node) in top_level))
     return found
+
+
+def library_imports(path: Path, libraries: tuple[str, ...]) -> list[str]:
+    """The ``libraries`` (top-level names) a module imports anywhere, lazily too, outside TYPE_CHECKING."""
+    tree = ast.parse(path.read_text(), str(path))
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            names = [node.module]
+        else:
+            continue
+        if _under_type_checking(tree, node):
+            continue
+        found.update(n.split(".")[0] for n in names if n.split(".")[0] in libraries)
+    return sorted(found)
 
 
 def _under_type_checking(tree: ast.Module, node: ast.AST) -> bool:
@@ -143,8 +163,11 @@ def analyse() -> dict:
     eager: dict[str, set[str]] = {m: set() for m in modules}
     packages: dict[str, set[str]] = {}
     training_importers = []
+    library_importers = {}
     count = 0
     for name, path in modules.items():
+        if name.split(".")[0] == "warehouse_mj" and (libraries := library_imports(path, TRAINING_LIBRARIES)):
+            library_importers[name] = libraries
         for target, at_module_level in imports_of(name, path, modules):
             count += 1
             if at_module_level:
@@ -166,6 +189,7 @@ def analyse() -> dict:
         "package_two_way_dependencies": two_way,
         "package_cycles": cycles(packages),
         "warehouse_mj_imports_training": sorted(set(training_importers)),
+        "warehouse_mj_imports_training_libraries": library_importers,
         "package_edges": {k: sorted(v) for k, v in sorted(packages.items())},
     }
 
