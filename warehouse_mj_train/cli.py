@@ -83,15 +83,16 @@ def run(args: argparse.Namespace) -> int:
         envs=args.envs,
         iterations=args.iterations,
         minutes=args.minutes,
-        checkpoint_minutes=args.checkpoint_minutes,
         seed=args.seed,
     )
     if settings.get("algorithm") == "ddpg":
         if args.checkpoint_every is not None:
-            raise UserError(
-                "--checkpoint-every counts PPO iterations; a ddpg preset checkpoints by --checkpoint-minutes"
-            )
+            raise UserError("--checkpoint-every counts PPO iterations; a ddpg preset saves by --checkpoint-minutes")
+        if args.checkpoint_minutes is not None:  # a resumable change: not in the run's fingerprint
+            settings["checkpoint_minutes"] = args.checkpoint_minutes
         return _run_ddpg(args, settings)
+    if args.checkpoint_minutes is not None:
+        raise UserError("--checkpoint-minutes is for ddpg presets; a PPO run saves every --checkpoint-every iterations")
     return _run_ppo(args, settings)
 
 

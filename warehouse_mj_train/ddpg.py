@@ -14,14 +14,17 @@ it updates the proprio normaliser (``sb3_models``) and collects the finished epi
 - Budget: ``minutes`` of training wall time (SB3 model and replay buffer updates, environment
   steps, logging, checkpoints), counted across ``--resume`` stretches: each checkpoint records the
   minutes it holds, and a resumed run continues from there (time after a run's last checkpoint
-  is lost with the steps it made, as PPO loses iterations). Both budgets are logged: the minutes
-  and the environment steps (and gradient steps) they bought.
+  is lost with the steps it made, as PPO loses iterations). It is checked after each SB3 rollout,
+  so a run overshoots by at most one (one vectorised step and its gradient steps). Both budgets
+  are logged: the minutes and the environment steps (and gradient steps) they bought.
 - Progress: one line in ``RUN/progress.jsonl`` (and TensorBoard, ``RUN/tensorboard``) at most every
   ``PROGRESS_EVERY_S`` seconds and at each checkpoint, through the PPO trainer's ``RunLogger``:
   ``iteration`` (SB3 rollouts so far), ``minutes``, ``env_steps``, ``gradient_steps``, the rolling
   success / collision / near-misses over the last 200 episodes (``runlog.rolling_figures``, the
-  PPO trainer's), the episodes since the last line, SB3's actor and critic losses, the replay
-  buffer's size, env-steps/s and gradient-steps/s; ``tools/learning_curve.py`` reads it.
+  PPO trainer's), the episodes since the last line, SB3's actor and critic losses (the means of
+  the last update before the line), the replay buffer's size, env-steps/s and gradient-steps/s
+  since the last line, and the seconds inside the environment's ``step``, collecting and
+  updating; ``tools/learning_curve.py`` reads it.
 - Checkpoints, every ``checkpoint_minutes`` and at the end, each file written atomically
   (``warehouse_mj.fileio``): ``replay_<env_steps>.npz`` (the replay buffer's filled rows, numpy
   only), ``model_<env_steps>.zip`` (SB3's own format: ``DDPG.load`` opens it) and last
@@ -55,6 +58,7 @@ from typing import Any
 import numpy as np
 import torch
 from stable_baselines3 import DDPG
+from stable_baselines3.common.buffers import DictReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.noise import NormalActionNoise
@@ -190,7 +194,10 @@ class DdpgTrainer:
 
     @property
     def gradient_steps(self) -> int:
-        """Gradient steps so far (each: one critic and one actor update on a minibatch, and the Polyak step)."""
+        """Gradient steps so far (each: a critic and an actor update on a minibatch, and the Polyak step).
+
+        SB3's own counter (``_n_updates``, what it logs as ``train/n_updates``): it has no public accessor.
+        """
         return int(self.model._n_updates)
 
     @property
@@ -377,7 +384,7 @@ class _Mark:
         self.env_step_s = env_step_s
 
 
-def _buffer_arrays(buffer: Any) -> dict[str, np.ndarray]:
+def _buffer_arrays(buffer: DictReplayBuffer) -> dict[str, np.ndarray]:
     """The filled rows of SB3's DictReplayBuffer as named arrays (``pos`` and ``full`` as 0-d arrays)."""
     rows = buffer.buffer_size if buffer.full else buffer.pos
     arrays = {f"observations.{k}": v[:rows] for k, v in buffer.observations.items()}
@@ -388,7 +395,7 @@ def _buffer_arrays(buffer: Any) -> dict[str, np.ndarray]:
     return arrays
 
 
-def _load_buffer(buffer: Any, path: Path, expected_size: int) -> None:
+def _load_buffer(buffer: DictReplayBuffer, path: Path, expected_size: int) -> None:
     """Refill a fresh, preallocated DictReplayBuffer from a ``_buffer_arrays`` file; UserError if it does not fit."""
     try:
         with np.load(path, allow_pickle=False) as data:

@@ -44,10 +44,8 @@ def load_training_preset(name_or_path: str | Path, **overrides: Any) -> dict[str
     if algorithm not in ALGORITHMS:
         raise UserError(f"{preset.source}: algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
     for other, budget in _BUDGET.items():
-        if other != algorithm and overrides.get(budget) is not None:
+        if other != algorithm and overrides.pop(budget, None) is not None:
             raise UserError(f"{preset.name} is a {algorithm} preset: its budget is {_BUDGET[algorithm]}, not {budget}")
-        if other != algorithm:
-            overrides.pop(budget, None)
     env = dict(values.get("env") or {}) if isinstance(values.get("env"), dict) else values.get("env")
     randomization = overrides.pop("randomization", None)
     people = overrides.pop("people", None)

@@ -83,7 +83,8 @@ def test_each_algorithm_refuses_the_other_s_budget():
     [
         (["--preset", "ddpg_binary", "--checkpoint-every", "5"], "--checkpoint-every counts PPO iterations"),
         (["--preset", "ddpg_binary", "--iterations", "5"], "its budget is minutes, not iterations"),
-        (["--preset", "binary", "--checkpoint-minutes", "5"], "checkpoint_minutes"),
+        (["--preset", "binary", "--checkpoint-minutes", "5"], "--checkpoint-minutes is for ddpg presets"),
+        (["--preset", "binary", "--minutes", "5"], "its budget is iterations, not minutes"),
         (["--preset", "ddpg_binary", "--minutes", "-1"], "--minutes"),
     ],
 )
