@@ -14,7 +14,7 @@ env:                                # binary.yaml's env block, key for key
 envs: 64
 minutes: 60                         # wall-clock budget across --resume stretches (--minutes overrides)
 checkpoint_minutes: 10              # training minutes between checkpoints (--checkpoint-minutes overrides)
-torch_threads: 2
+torch_threads: 1                    # one: 64 small gradient steps per update; two OpenMP threads on two busy cores ran 30x slower (measured beside a PPO run)
 seed: 0
 # Stable-Baselines3 DDPG. Sources: SB3's DDPG defaults (learning_rate, batch_size, tau, gamma) and the
 # RL Zoo's hyperparams/ddpg.yml (buffer_size, learning_starts, normal action noise of std 0.1, one
