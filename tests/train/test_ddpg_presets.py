@@ -27,7 +27,8 @@ def test_ddpg_binary_shares_the_binary_ppo_s_environment_reward_and_encoder():
     ddpg, binary = load_training_preset("ddpg_binary"), load_training_preset("binary")
     assert ddpg["algorithm"] == "ddpg" and ddpg["preset"] == "ddpg_binary"
     assert ddpg["env"] == binary["env"] and ddpg["env"]["near_miss_reward_weight"] == 0.0
-    assert (ddpg["envs"], ddpg["torch_threads"], ddpg["seed"]) == (binary["envs"], binary["torch_threads"], 0)
+    assert (ddpg["envs"], ddpg["seed"]) == (binary["envs"], 0)
+    assert ddpg["torch_threads"] == 1  # small gradient steps: one thread (two spun 30x slower on busy cores)
     for key, value in ddpg["network"].items():
         assert binary["actor"][key] == value == binary["critic"][key], key
     assert ddpg["ddpg"]["gamma"] == binary["ppo"]["gamma"]
