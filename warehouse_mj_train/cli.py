@@ -24,7 +24,7 @@ from warehouse_mj.densities import PEOPLE_BEHAVIOURS
 from warehouse_mj.errors import UserError
 
 HELP = (
-    "train a policy with PPO and the near-miss advantage (presets: near_miss, binary, reward_shaped) "
+    "train a policy with PPO and the near-miss advantage (presets: near_miss, near_miss_gae, binary, reward_shaped) "
     "or the binary DDPG baseline (ddpg_binary)"
 )
 DEFAULT_CHECKPOINT_EVERY = 50  # PPO iterations

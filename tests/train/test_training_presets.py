@@ -12,7 +12,7 @@ from warehouse_mj_train.settings import rsl_rl_config
 
 @pytest.mark.parametrize(
     "name, mode, reward_weight",
-    [("near_miss", "step", 0.0), ("binary", "off", 0.0), ("reward_shaped", "off", 0.5)],
+    [("near_miss", "step", 0.0), ("near_miss_gae", "gae", 0.0), ("binary", "off", 0.0), ("reward_shaped", "off", 0.5)],
 )
 def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
     assert name in TRAINING.names()
@@ -28,9 +28,12 @@ def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
 
 
 def test_the_presets_differ_only_in_the_near_miss_term():
-    near_miss, binary = (yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in ("near_miss", "binary"))
+    near_miss, binary, gae = (
+        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in ("near_miss", "binary", "near_miss_gae")
+    )
     for key in ("env", "envs", "rollout_steps", "iterations", "ppo", "actor", "critic"):
-        assert near_miss[key] == binary[key], key
+        assert near_miss[key] == binary[key] == gae[key], key
+    assert {**gae["near_miss_advantage"], "mode": "step"} == near_miss["near_miss_advantage"]
 
 
 def test_overrides_and_yaml_s_bare_off(tmp_path):
