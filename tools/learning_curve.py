@@ -28,6 +28,15 @@ def curve(run_dir: Path, every_min: float) -> list[dict]:
     return rows
 
 
+def _pct(value: float | None) -> str:
+    """A rolling share in %; "-" before any episode finished (logged as null)."""
+    return "-" if value is None else f"{100 * value:.1f}"
+
+
+def _num(value: float | None, digits: int = 2) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
 def _lambda(row: dict) -> str:
     """The near-miss weight of a PPO run's line; "-" for a run without one (the DDPG baseline)."""
     value = row.get("near_miss/lambda")
@@ -50,9 +59,9 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(
-            f"| {r['minutes']:.1f} | {r['iteration']} | {r['env_steps'] / 1e6:.2f}M | {100 * r['rolling/success']:.1f} "
-            f"| {100 * r['rolling/collision']:.1f} | {r['rolling/near_misses']:.2f} | {_lambda(r)} "
-            f"| {r['perf/env_steps_per_s']:.0f} |"
+            f"| {r['minutes']:.1f} | {r['iteration']} | {r['env_steps'] / 1e6:.2f}M | {_pct(r['rolling/success'])} "
+            f"| {_pct(r['rolling/collision'])} | {_num(r['rolling/near_misses'])} | {_lambda(r)} "
+            f"| {_num(r['perf/env_steps_per_s'], 0)} |"
         )
 
 
