@@ -1,0 +1,151 @@
+"""Pick a training run's best checkpoint on the training layouts, never on the evaluation set.
+
+Training is not monotone: issue 12's step-mode run was better at iteration 850 than at its end
+(69% against 58% success on the training layouts). This evaluates every ``--every``-th checkpoint
+of a PPO run folder with the tuning harness of ``tools/tune_eval.py`` (training layouts 0-3,
+environment seed 1000, deterministic policy, high density, the default people mix), each through
+its ONNX export (the deploy runner, about 10x faster than a torch checkpoint), and keeps the one
+with the highest success rate (ties: fewer near-misses per episode, then the later checkpoint).
+
+It writes, atomically, into the run folder:
+  - ``selection.json``: every checkpoint's figures, the chosen one and how they were measured;
+  - ``best.onnx``: the chosen checkpoint's ONNX export, what ``eval --policy`` takes.
+and prints one JSON line per checkpoint. Already-measured checkpoints (same harness settings)
+are read back from ``selection.json``, so an interrupted sweep resumes.
+
+    .venv/bin/python tools/select_checkpoint.py runs/issue12/near_miss [--every 100] [--episodes 200]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from tune_eval import training_layout_tasks
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.evaluation.metrics import summarize
+from warehouse_mj.evaluation.runner import EvalSpec, task_records
+from warehouse_mj.fileio import write_text_atomic
+
+_CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
+
+
+def checkpoints(run: Path, every: int) -> list[tuple[int, Path]]:
+    """(iterations done, path) of the run's checkpoints whose iteration count is a multiple of ``every``.
+
+    ``model_849.pt`` holds 850 iterations; the run's last checkpoint is always included.
+    """
+    found = sorted((int(m.group(1)) + 1, p) for p in run.glob("model_*.pt") if (m := _CHECKPOINT.search(p.name)))
+    if not found:
+        raise UserError(f"{run}: no model_*.pt checkpoints")
+    keep = [(it, p) for it, p in found if it % every == 0]
+    if keep[-1:] != found[-1:]:
+        keep.append(found[-1])
+    return keep
+
+
+def measure(onnx_path: Path, harness: dict, workers: int) -> dict:
+    """The tuning harness's summary row of one exported policy."""
+    spec = EvalSpec(
+        policy=str(onnx_path),
+        episodes=harness["episodes"],
+        densities=(harness["density"],),
+        randomization=harness["randomization"],
+        seed=harness["seed"],
+        people=harness["people"],
+    )
+    tasks = training_layout_tasks(spec, harness["layout_seeds"])
+    (row,) = summarize(list(task_records(tasks, workers, harness["episodes"], False)))
+    return {
+        "success_rate": row["success_rate"],
+        "collision_rate": row["collision_rate"],
+        "near_misses_per_episode": row["near_misses_per_episode"],
+        "transit_time_s": row["transit_time_s"],
+        "collisions_by_kind": {k: v["rate"] for k, v in row["collisions_by_kind"].items()},
+    }
+
+
+def rank_key(entry: dict) -> tuple[float, float, int]:
+    """Higher is better: success, then fewer near-misses, then more training."""
+    return (entry["success_rate"], -entry["near_misses_per_episode"], entry["iterations"])
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a PPO training run folder")
+    parser.add_argument("--every", type=int, default=100, help="iterations between the checkpoints measured")
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--density", default="high")
+    parser.add_argument("--people", default="mixed")
+    parser.add_argument("--randomization", default="nominal")
+    parser.add_argument("--layout-seeds", type=int, nargs="+", default=[0, 1, 2, 3])
+    parser.add_argument("--seed", type=int, default=1000, help="environment seed of the tuning episodes")
+    parser.add_argument("--workers", type=int, default=1)
+    args = parser.parse_args()
+    try:
+        if args.every < 1 or args.episodes < 1:
+            raise UserError("--every and --episodes must be positive")
+        if args.seed == 0:
+            raise UserError("--seed 0 is the evaluation set's seed: tune on another")
+        if any(seed >= 1_000_000 for seed in args.layout_seeds):
+            raise UserError("layout seeds from 1,000,000 are the evaluation set's: tune on training layouts")
+        return select(args)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+def select(args: argparse.Namespace) -> int:
+    from warehouse_mj_train.export import export_onnx
+
+    harness = {
+        "episodes": args.episodes,
+        "density": args.density,
+        "people": args.people,
+        "randomization": args.randomization,
+        "layout_seeds": args.layout_seeds,
+        "seed": args.seed,
+    }
+    out = args.run / "selection.json"
+    measured: dict[int, dict] = {}
+    if out.exists():
+        old = json.loads(out.read_text())
+        if old.get("harness") == harness:
+            measured = {e["iterations"]: e for e in old["checkpoints"]}
+    with tempfile.TemporaryDirectory() as tmp:
+        for iterations, path in checkpoints(args.run, args.every):
+            if iterations not in measured:
+                start = time.perf_counter()
+                onnx_path = export_onnx(path, Path(tmp) / f"{path.stem}.onnx")
+                entry = {"iterations": iterations, "checkpoint": path.name, **measure(onnx_path, harness, args.workers)}
+                entry["wall_s"] = round(time.perf_counter() - start, 1)
+                measured[iterations] = entry
+                _write(out, harness, measured)
+            print(json.dumps(measured[iterations]), flush=True)
+        best = max(measured.values(), key=rank_key)
+        onnx_path = export_onnx(args.run / best["checkpoint"], Path(tmp) / "best.onnx")
+        staged = args.run / ".best.onnx.tmp"
+        shutil.copyfile(onnx_path, staged)
+        staged.replace(args.run / "best.onnx")
+    _write(out, harness, measured, best)
+    print(json.dumps({"best": best["checkpoint"], "success_rate": best["success_rate"], "onnx": str(args.run / "best.onnx")}))
+    return 0
+
+
+def _write(out: Path, harness: dict, measured: dict[int, dict], best: dict | None = None) -> None:
+    entries = [measured[k] for k in sorted(measured)]
+    document = {"harness": harness, "rule": "highest success, then fewer near-misses, then later", "checkpoints": entries}
+    if best is not None:
+        document["best"] = best["checkpoint"]
+    write_text_atomic(out, json.dumps(document, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
