@@ -377,3 +377,15 @@ def test_the_people_behaviour_is_recorded_and_in_the_fingerprint(tmp_path, scrip
     assert sorted(r["people_behaviour"] for r in both) == ["mixed", "mixed", "oblivious", "oblivious"]
     rows = write_report(both, out)
     assert {r["people"] for r in rows} == {"mixed", "oblivious"}
+
+
+def test_generic_policy_file_names_take_their_folder_name():
+    def name(policy: str) -> str:
+        return EvalSpec(policy=policy, episodes=1, densities=("low",), randomization="nominal", seed=0).policy_name
+
+    assert name("dwa") == "dwa"
+    assert name("runs/near_miss/model_849.pt") == "model_849"
+    assert name("runs/near_miss/best.onnx") == "near_miss"
+    assert name("training/policies/binary/policy.onnx") == "binary"
+    assert name("training/policies/binary/checkpoint.pt") == "binary"
+    assert name("my_policy.onnx") == "my_policy"

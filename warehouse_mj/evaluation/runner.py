@@ -33,6 +33,7 @@ from warehouse_mj.policies import Policy
 
 EPISODES_FILE = "episodes.jsonl"
 TASK_EPISODES = 50
+GENERIC_POLICY_STEMS = ("policy", "best", "checkpoint")  # file stems that say nothing: tables use the folder
 _DECIMALS = 3
 
 
@@ -52,8 +53,16 @@ class EvalSpec:
 
     @property
     def policy_name(self) -> str:
-        """Short name for tables: dwa, or the file's stem."""
-        return self.policy if self.policy == "dwa" else Path(self.policy).stem
+        """Short name for tables: dwa, or the file's stem; a generic stem names its folder instead.
+
+        An exported run's ``policy.onnx``, a selected ``best.onnx`` and a shipped
+        ``training/policies/<name>/policy.onnx`` would all read "policy" or "best" in a table, so
+        those take their folder's name (``runs/near_miss/best.onnx`` is "near_miss").
+        """
+        if self.policy == "dwa":
+            return self.policy
+        path = Path(self.policy)
+        return path.parent.name if path.stem in GENERIC_POLICY_STEMS and path.parent.name else path.stem
 
     @property
     def randomization_name(self) -> str:
