@@ -12,7 +12,14 @@ from warehouse_mj_train.settings import rsl_rl_config
 
 @pytest.mark.parametrize(
     "name, mode, reward_weight",
-    [("near_miss", "step", 0.0), ("near_miss_gae", "gae", 0.0), ("binary", "off", 0.0), ("reward_shaped", "off", 0.5)],
+    [
+        ("near_miss", "step", 0.0),
+        ("near_miss_gae", "gae", 0.0),
+        ("binary", "off", 0.0),
+        ("reward_shaped", "off", 0.5),
+        ("near_miss_day_shift", "step", 0.0),
+        ("near_miss_night_shift", "step", 0.0),
+    ],
 )
 def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
     assert name in TRAINING.names()
@@ -34,6 +41,17 @@ def test_the_presets_differ_only_in_the_near_miss_term():
     for key in ("env", "envs", "rollout_steps", "iterations", "ppo", "actor", "critic"):
         assert near_miss[key] == binary[key] == gae[key], key
     assert {**gae["near_miss_advantage"], "mode": "step"} == near_miss["near_miss_advantage"]
+
+
+def test_the_operator_presets_differ_from_near_miss_only_in_the_near_miss_preset():
+    near_miss = yaml.safe_load((PRESETS_DIR / "near_miss.yaml").read_text())
+    for shift in ("day_shift", "night_shift"):
+        preset = yaml.safe_load((PRESETS_DIR / f"near_miss_{shift}.yaml").read_text())
+        assert preset["env"] == {**near_miss["env"], "near_miss": shift}
+        assert {k: v for k, v in preset.items() if k not in ("env", "description")} == {
+            k: v for k, v in near_miss.items() if k not in ("env", "description")
+        }
+        assert load_training_preset(f"near_miss_{shift}")["env"]["near_miss"] == shift
 
 
 def test_overrides_and_yaml_s_bare_off(tmp_path):
