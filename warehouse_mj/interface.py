@@ -37,9 +37,11 @@ class NavState:
     A snapshot: the arrays are copies, read-only, and stay as they are when the batch steps on.
     Poses are in the layout's world frame (metres, radians); ``speed_mps`` and ``yaw_rate_radps``
     are wheel odometry, what the robot itself would measure; ``clearance_m`` is the ground-truth
-    distance from the chassis to the nearest obstacle (MuJoCo distance sensors; inf beyond their
-    cutoff), which no policy sees; ``ranges_m`` is the lidar scan as the policy received it (noise
-    and dropout included, no return read as the robot's no-return value).
+    distance from the chassis to the nearest obstacle (MuJoCo distance sensors, which read their
+    cutoff, 5 m, for anything farther), which no policy sees; ``min_person_clearance_m`` is the
+    least of that distance to the people alone over the episode so far (inf in an environment
+    without people); ``ranges_m`` is the lidar scan as the policy received it (noise and dropout
+    included, no return read as the robot's no-return value).
     """
 
     xy_m: np.ndarray  # (N, 2) robot position
@@ -55,6 +57,7 @@ class NavState:
     in_near_miss_zone: np.ndarray  # (N,) bool: inside a ground-truth near-miss event now
     near_misses: np.ndarray  # (N,) int: near-miss events of the episode so far
     min_clearance_m: np.ndarray  # (N,) least ground-truth clearance of the episode so far
+    min_person_clearance_m: np.ndarray  # (N,) least ground-truth clearance to people so far (inf: none)
     episode_time_s: np.ndarray  # (N,) time since the episode started
     episode_timeout_s: np.ndarray  # (N,) the episode is truncated when its time reaches this
     episode_index: np.ndarray  # (N,) int: the episode each environment runs

@@ -67,6 +67,7 @@ class SceneIndex:
     wheel_vel_adr: np.ndarray  # (2,)
     bumper_adr: int
     clearance_adr: np.ndarray  # (1 + people + agvs + debris,) distance sensors: structure first
+    people_clearance_adr: np.ndarray  # (P,) the people's distance sensors, a part of clearance_adr
     touch_adr: np.ndarray  # (1 + people + agvs + debris,) contact sensors, same order: found, then normal (3)
     people_mocap: np.ndarray  # (P,) mocap ids
     agv_mocap: np.ndarray  # (A,)
@@ -200,6 +201,7 @@ def index_scene(model: mujoco.MjModel, robot: RobotSpec, options: SceneOptions) 
         wheel_vel_adr=np.array([adr(assets.LEFT_WHEEL_VEL_SENSOR), adr(assets.RIGHT_WHEEL_VEL_SENSOR)]),
         bumper_adr=adr(assets.BUMPER_SENSOR),
         clearance_adr=np.array([adr(f"clearance_{b}") for b in body_names]),
+        people_clearance_adr=np.array([adr(f"clearance_person_{k}") for k in range(options.people)], dtype=np.int64),
         touch_adr=np.array([adr(f"touch_{b}") for b in body_names]),
         people_mocap=mocap("person", options.people),
         agv_mocap=mocap("agv", options.agvs),

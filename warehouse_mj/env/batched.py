@@ -16,7 +16,7 @@ control step (MuJoCo rangefinders with their own period, phase and delay: latenc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import mujoco
 import numpy as np
@@ -39,11 +39,15 @@ from warehouse_mj.robot import DiffDrive, load_robot_spec
 
 @dataclass
 class EpisodeStats:
-    """Per-environment accumulators of the running episode (arrays of length N)."""
+    """Per-environment accumulators of the running episode (arrays of length N).
+
+    ``min_person_clearance_m`` stays inf in an environment without people (its summary says None).
+    """
 
     time_s: np.ndarray
     path_length_m: np.ndarray
     min_clearance_m: np.ndarray
+    min_person_clearance_m: np.ndarray
     abs_yaw_accel_sum: np.ndarray
     steps: np.ndarray
     prev_yaw_rate: np.ndarray
@@ -51,13 +55,14 @@ class EpisodeStats:
     @classmethod
     def zeros(cls, n: int) -> EpisodeStats:
         """Accumulators for n environments."""
-        return cls(*(np.zeros(n) for _ in range(5)), np.zeros(n))
+        return cls(**{f.name: np.zeros(n) for f in fields(cls)})
 
     def reset(self, ids: np.ndarray) -> None:
         """Start new episodes in environments ``ids``."""
         for name in ("time_s", "path_length_m", "abs_yaw_accel_sum", "steps", "prev_yaw_rate"):
             getattr(self, name)[ids] = 0.0
         self.min_clearance_m[ids] = np.inf
+        self.min_person_clearance_m[ids] = np.inf
 
 
 class WarehouseNavBatch(ActionSpace):
@@ -144,6 +149,11 @@ class WarehouseNavBatch(ActionSpace):
         self.speed = np.zeros(n)
         self.yaw_rate = np.zeros(n)
         self.clearance_m = np.full(n, np.inf)
+        # Ground truth to the nearest person (inf without people), written in place every step.
+        self.person_clearance_m = np.full(n, np.inf)
+        self.has_people = np.zeros(n, dtype=bool)
+        for world in self.worlds:
+            self.has_people[world.rows] = world.counts.people > 0
         self.subgoal_xy = np.zeros((n, 2))
         self._first_auto_episode = num_envs if first_auto_episode is None else int(first_auto_episode)
         self._auto_episode_stride = int(auto_episode_stride)
@@ -216,6 +226,8 @@ class WarehouseNavBatch(ActionSpace):
             self.yaw[glob] = yaw_of(qpos[:, idx.root_qpos + 3 : idx.root_qpos + 7])
             self.speed[glob], self.yaw_rate[glob] = self.drive.body_velocity(data[:, world.wheel_vel])
             self.clearance_m[glob] = data[:, world.clearance].min(axis=1)
+            if world.counts.people:
+                self._read_person_clearance(world, data, glob, ids is None)
         no_return = self.robot.lidar_no_return_m
         if ids is None:
             corrupt_scan(self.ranges_m, self.noise_std, self.dropout, self.noise_rng, self.dropout_rng, no_return)
@@ -229,6 +241,24 @@ class WarehouseNavBatch(ActionSpace):
                 no_return,
                 ids=ids,
             )
+
+    def _read_person_clearance(self, world: PhysicsWorld, data: np.ndarray, glob, in_place: bool) -> None:
+        """The ground-truth distance from the chassis to the nearest person of ``world``'s rows ``glob``.
+
+        From the people's distance sensors alone (``SceneIndex.people_clearance_adr``). They read
+        at most their cutoff, so a reading at the cutoff means "at least the cutoff": clipped to
+        it, so that no reading claims to know more. In the per-step call (``in_place``: ``glob``
+        is the world's row slice) the minimum and the clip write straight into the batch's
+        array, allocating nothing.
+        """
+        cutoff = world.clearance_cutoff_m
+        people = data[:, world.people_clearance]
+        if in_place:
+            rows = self.person_clearance_m[glob]
+            np.min(people, axis=1, out=rows)
+            np.minimum(rows, cutoff, out=rows)
+        else:
+            self.person_clearance_m[glob] = np.minimum(people.min(axis=1), cutoff)
 
     def _normalized_scan(self, ranges_m: np.ndarray) -> np.ndarray:
         """The policy's view of ranges (``observation.normalize_scan`` with the robot's lidar limits)."""
@@ -294,6 +324,7 @@ class WarehouseNavBatch(ActionSpace):
         moved = self.xy - prev_xy
         stats.path_length_m += np.hypot(moved[:, 0], moved[:, 1])
         stats.min_clearance_m = np.minimum(stats.min_clearance_m, self.clearance_m)
+        np.minimum(stats.min_person_clearance_m, self.person_clearance_m, out=stats.min_person_clearance_m)
         stats.abs_yaw_accel_sum += np.abs(self.yaw_rate - stats.prev_yaw_rate) / dt
         stats.prev_yaw_rate[:] = self.yaw_rate
         to_goal = self.goal_xy - self.xy
@@ -357,6 +388,10 @@ class WarehouseNavBatch(ActionSpace):
                     "time_s": float(self.stats.time_s[env]),
                     "near_misses": int(self.events.counts[env]),
                     "min_clearance_m": float(self.stats.min_clearance_m[env]),
+                    # to people alone, at most the sensors' cutoff (5 m: "at least 5 m"); None without people
+                    "min_person_clearance_m": (
+                        float(self.stats.min_person_clearance_m[env]) if self.has_people[env] else None
+                    ),
                     "path_length_m": float(self.stats.path_length_m[env]),
                     "route_length_m": float(plan.route.length_m),
                     "mean_abs_yaw_accel_radps2": float(self.stats.abs_yaw_accel_sum[env] / steps),
@@ -388,6 +423,7 @@ class WarehouseNavBatch(ActionSpace):
             in_near_miss_zone=self.events.in_zone.copy(),
             near_misses=self.events.counts.copy(),
             min_clearance_m=self.stats.min_clearance_m.copy(),
+            min_person_clearance_m=self.stats.min_person_clearance_m.copy(),
             episode_time_s=self.stats.time_s.copy(),
             episode_timeout_s=self.timeout_s.copy(),
             episode_index=self.episode_index.copy(),

@@ -117,6 +117,7 @@ class PhysicsWorld:
             actuator_history=max_act_steps + 1 if max_act_steps else 0,
         )
         self.model, self.index = build_scene(layout, robot, options)
+        self.clearance_cutoff_m = options.clearance_cutoff_m  # distance sensors read at most this
         # Not persistent: threads share MjData, and a step that follows a write to the state (the
         # mocap obstacles move every substep) costs no recomputation of the previous stages.
         self.batch = mjbatch.Batch(self.model, nsim=n, nthread=config.threads)
@@ -151,6 +152,7 @@ class PhysicsWorld:
         assert np.array_equal(env_ids, np.arange(self.rows.start, self.rows.stop)), "world rows not contiguous"
         self.lidar = self._contiguous(idx.lidar_adr)
         self.clearance = self._contiguous(idx.clearance_adr)
+        self.people_clearance = self._contiguous(idx.people_clearance_adr)  # empty without people
         self.wheel_vel = self._contiguous(idx.wheel_vel_adr)
         self.people_slice = self._contiguous(idx.people_mocap)
         self.agv_slice = self._contiguous(idx.agv_mocap)
