@@ -135,3 +135,36 @@ def test_summaries_do_not_depend_on_the_order_episodes_finished_in():
     shuffled = list(records)
     random.Random(3).shuffle(shuffled)
     assert summarize(shuffled) == summarize(records)
+
+
+def test_mean_clearance_to_people_leaves_out_episodes_without_people_and_old_records():
+    from warehouse_mj.evaluation.report import table_markdown
+
+    with_people = [0.4, 1.2, 0.8, 2.0]
+    records = [
+        {**_record("dwa", "high", "success"), "episode": k, "min_person_clearance_m": c}
+        for k, c in enumerate(with_people)
+    ]
+    records.append({**_record("dwa", "high", "success"), "episode": 4, "min_person_clearance_m": None})  # nobody
+    records.append({**_record("dwa", "high", "collision"), "episode": 5})  # written before the figure existed
+    (row,) = summarize(records)
+    assert row["episodes"] == 6 and row["min_person_clearance_episodes"] == 4
+    assert row["mean_min_person_clearance_m"] == pytest.approx(np.mean(with_people))
+    assert row["mean_min_person_clearance_m_ci"] == list(bootstrap_interval(with_people))
+    low, high = row["mean_min_person_clearance_m_ci"]
+    assert low < row["mean_min_person_clearance_m"] < high
+    table = table_markdown([row])
+    assert "| Min clearance to people (m) |" in table
+    assert f"| {row['mean_min_person_clearance_m']:.2f} [{low:.2f}, {high:.2f}] (of 4) |" in table
+
+
+def test_rows_without_any_clearance_to_people_say_none():
+    from warehouse_mj.evaluation.report import table_markdown
+
+    old = [{**_record("dwa", "low", "success"), "episode": 0}]  # no key at all
+    nobody = [{**_record("dwa", "none", "success"), "episode": 0, "min_person_clearance_m": None}]
+    rows = summarize(old + nobody)
+    for row in rows:
+        assert row["mean_min_person_clearance_m"] is None and row["mean_min_person_clearance_m_ci"] is None
+        assert row["min_person_clearance_episodes"] == 0
+    assert all(line.endswith("| - |") for line in table_markdown(rows).splitlines() if line.startswith("| dwa |"))

@@ -107,6 +107,7 @@ def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted)
             "time_s",
             "near_misses",
             "min_clearance_m",
+            "min_person_clearance_m",
             "path_length_m",
             "smoothness_mean_abs_yaw_accel_radps2",
             "trajectory",
@@ -125,6 +126,9 @@ def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted)
         assert traj[-1, 0] == pytest.approx(r["time_s"], abs=1e-3)
         assert np.all(np.diff(traj[:, 0]) > 0)
         assert traj[:, 6].min() == pytest.approx(r["min_clearance_m"], abs=2e-3)
+        # people at low density: to people is at least to anything, and at most the sensors' 5 m
+        assert r["min_clearance_m"] <= r["min_person_clearance_m"] <= 5.0
+        assert r["min_person_clearance_m"] == round(r["min_person_clearance_m"], 3)
     rows = write_report(records, out)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["rows"] == json.loads(json.dumps(rows))
@@ -132,6 +136,8 @@ def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted)
     assert row["episodes"] == len(records)
     assert row["success_rate"] == pytest.approx(np.mean([r["outcome"] == "success" for r in records]))
     assert row["near_misses_per_episode"] == pytest.approx(np.mean([r["near_misses"] for r in records]))
+    assert row["min_person_clearance_episodes"] == len(records)
+    assert row["mean_min_person_clearance_m"] == pytest.approx(np.mean([r["min_person_clearance_m"] for r in records]))
     table = (out / "table.md").read_text()
     assert "| fast | nominal | mixed | 6 |" in table
     for plot in (
@@ -223,6 +229,7 @@ def test_eval_near_miss_on_the_command_line(tmp_path):
     assert result.returncode == 0, result.stderr
     (record,) = read_episodes(out / "episodes.jsonl")
     assert record["near_miss_preset"] == "night_shift"
+    assert record["min_person_clearance_m"] is None  # density none: nobody to keep clear of
     result = run_eval("--near-miss", "day_shift", "--resume")
     assert result.returncode == 2 and "other settings" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1, result.stderr

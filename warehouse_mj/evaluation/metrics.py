@@ -1,12 +1,12 @@
 """Metrics of an evaluation: per-episode figures from trajectories, rates and means with 95% intervals.
 
 Rates (success, collision, timeout) get Wilson score intervals, which stay inside [0, 1] and
-behave at 0% and 100%; means (near-misses per episode, transit time of successful episodes)
-get percentile bootstrap intervals from a fixed-seed resampling, so the same episodes always
-give the same interval. Both come from scipy.stats rather than being written here: the Wilson
-interval from ``binomtest(...).proportion_ci``, the bootstrap from ``bootstrap``. The percentile
-method keeps the intervals the hand-written version gave (same generator, same resample
-indices); BCa would move them and warns on degenerate samples.
+behave at 0% and 100%; means (near-misses per episode, transit time of successful episodes, the
+least clearance to people) get percentile bootstrap intervals from a fixed-seed resampling, so
+the same episodes always give the same interval. Both come from scipy.stats rather than being
+written here: the Wilson interval from ``binomtest(...).proportion_ci``, the bootstrap from
+``bootstrap``. The percentile method keeps the intervals the hand-written version gave (same
+generator, same resample indices); BCa would move them and warns on degenerate samples.
 
 A summary row is one (policy, randomization, people behaviour, density). Its headline collision
 rate counts every contact; the row also splits the collisions by what was hit (person, AGV,
@@ -14,6 +14,12 @@ debris, static) and by whether the robot was moving, from the attribution the en
 records with each collision. Records written before that attribution, or before the people
 behaviour was recorded, still count: as kind "unknown", and as people "oblivious" (the only
 behaviour there was then).
+
+The mean least clearance to people is over the episodes that had people and recorded it: an
+episode without people (None) and a record written before the figure existed (no key) are left
+out, and the row says how many episodes the mean is of. Each episode's figure is at most the
+distance sensors' cutoff (5 m), which means "at least 5 m", so a mean over episodes that never
+came that close to anybody understates how far away the people stayed.
 """
 
 from __future__ import annotations
@@ -119,6 +125,12 @@ def people_behaviour_of(record: dict) -> str:
     return record.get("people_behaviour", PEOPLE_BEHAVIOUR_OF_OLD_RECORDS)
 
 
+def min_person_clearance_of(record: dict) -> float | None:
+    """The episode's least clearance to people (m); None without people or in records older than the figure."""
+    value = record.get("min_person_clearance_m")
+    return None if value is None else float(value)
+
+
 def collision_attribution(record: dict) -> dict | None:
     """The record's collision details (what was hit, speeds, who moved), None without a collision or details."""
     if record["outcome"] != "collision":
@@ -184,7 +196,8 @@ def summarize(records: Iterable[dict]) -> list[dict]:
     do not, so pooling them would blur what each behaviour gives. Besides the headline rates each
     row splits the collisions by what was hit and whether the robot moved (``collision_split``);
     collisions of records without attribution count in the headline rate and as kind "unknown",
-    but in neither the moving nor the standing rate.
+    but in neither the moving nor the standing rate. ``mean_min_person_clearance_m`` is over the
+    ``min_person_clearance_episodes`` episodes that recorded a clearance to people (None if none did).
     """
     groups: dict[tuple[str, str, str, str], list[dict]] = {}
     for record in records:
@@ -199,6 +212,7 @@ def summarize(records: Iterable[dict]) -> list[dict]:
         counts = {o: sum(r["outcome"] == o for r in group) for o in ("success", "collision", "timeout")}
         near = [r["near_misses"] for r in group]
         transit = [r["time_s"] for r in group if r["outcome"] == "success"]
+        person_clearance = [c for c in (min_person_clearance_of(r) for r in group) if c is not None]
         row = {
             "policy": policy,
             "randomization": randomization,
@@ -216,6 +230,9 @@ def summarize(records: Iterable[dict]) -> list[dict]:
             "transit_time_s": float(np.mean(transit)) if transit else None,
             "transit_time_s_ci": list(bootstrap_interval(transit)) if transit else None,
             "min_clearance_m": float(np.mean([r["min_clearance_m"] for r in group])),
+            "mean_min_person_clearance_m": float(np.mean(person_clearance)) if person_clearance else None,
+            "mean_min_person_clearance_m_ci": list(bootstrap_interval(person_clearance)) if person_clearance else None,
+            "min_person_clearance_episodes": len(person_clearance),
             "smoothness_mean_abs_yaw_accel_radps2": float(
                 np.mean([r["smoothness_mean_abs_yaw_accel_radps2"] for r in group])
             ),

@@ -43,6 +43,13 @@ def _num(value: float | None, ci: list[float] | None, digits: int = 2) -> str:
     return f"{value:.{digits}f} [{ci[0]:.{digits}f}, {ci[1]:.{digits}f}]"
 
 
+def _person_clearance(row: dict) -> str:
+    """The mean least clearance to people with its interval, and the episodes it is of when not all of them."""
+    text = _num(row["mean_min_person_clearance_m"], row["mean_min_person_clearance_m_ci"])
+    used = row["min_person_clearance_episodes"]
+    return text if used in (0, row["episodes"]) else f"{text} (of {used})"
+
+
 def _has_unknown_collisions(rows: list[dict]) -> bool:
     return any(UNKNOWN_COLLISION_KIND in r["collisions_by_kind"] for r in rows)
 
@@ -61,6 +68,9 @@ def table_markdown(rows: list[dict]) -> str:
         "clearance (robot footprint to obstacle surface) below 0.3 m without a collision, once per entry.",
         "People: how the simulated people react to the robot (mixed, attentive or oblivious); runs recorded",
         "before the choice existed had everybody oblivious.",
+        "Min clearance to people: each episode's least ground-truth distance from the robot to a person",
+        "(distance sensors, at most 5 m: 5 means at least 5 m), averaged with a 95% bootstrap interval over",
+        "the episodes with people; (of K) when only K episodes of the row recorded it; - without any.",
         "",
     ]
     densities = list(dict.fromkeys(r["density"] for r in rows))
@@ -70,8 +80,9 @@ def table_markdown(rows: list[dict]) -> str:
             f"## Density: {density}",
             "",
             "| Navigation strategy | Randomization | People | Episodes | Success rate (%) | Collision rate (%) "
-            "| Timeout rate (%) | Near-miss rate (per episode) | Average transit time (s) |",
-            "|---|---|---|---|---|---|---|---|---|",
+            "| Timeout rate (%) | Near-miss rate (per episode) | Average transit time (s) "
+            "| Min clearance to people (m) |",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in block:
             lines.append(
@@ -80,7 +91,8 @@ def table_markdown(rows: list[dict]) -> str:
                 f"| {_pct(r['collision_rate'], r['collision_rate_ci'])} "
                 f"| {_pct(r['timeout_rate'], r['timeout_rate_ci'])} "
                 f"| {_num(r['near_misses_per_episode'], r['near_misses_per_episode_ci'])} "
-                f"| {_num(r['transit_time_s'], r['transit_time_s_ci'], 1)} |"
+                f"| {_num(r['transit_time_s'], r['transit_time_s_ci'], 1)} "
+                f"| {_person_clearance(r)} |"
             )
         lines.append("")
     lines += _collision_split_markdown(rows)
@@ -274,11 +286,7 @@ def write_plots(records: list[dict], rows: list[dict], plots_dir: Path) -> None:
     A line, bar or heatmap is one (policy, randomization, people) run, so runs that differ only by
     how the people react to the robot are told apart.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     plots_dir.mkdir(parents=True, exist_ok=True)
     labels = list(dict.fromkeys(_label_of(r) for r in rows))
     densities = sorted({r["density"] for r in rows}, key=density_rank)
@@ -306,7 +314,7 @@ def write_plots(records: list[dict], rows: list[dict], plots_dir: Path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
-        _save(fig, plots_dir / f"{metric}_vs_density.png")
+        save_png(fig, plots_dir / f"{metric}_vs_density.png")
         plt.close(fig)
     _collisions_by_kind_plot(rows, labels, densities, plots_dir, plt)
     _heatmaps(records, labels, plots_dir, plt)
@@ -346,7 +354,7 @@ def _collisions_by_kind_plot(rows: list[dict], labels: list[Label], densities: l
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the bars, never over them
     fig.tight_layout()
-    _save(fig, plots_dir / COLLISIONS_BY_KIND_PLOT)
+    save_png(fig, plots_dir / COLLISIONS_BY_KIND_PLOT)
     plt.close(fig)
 
 
@@ -395,11 +403,21 @@ def _heatmaps(records: list[dict], labels: list[Label], plots_dir: Path, plt) ->
         ax.set_ylabel("y (m)")
         fig.tight_layout()
         name = "_".join(_file_part(part) for part in (policy, randomization, people))
-        _save(fig, plots_dir / f"heatmap_{name}.png")
+        save_png(fig, plots_dir / f"heatmap_{name}.png")
         plt.close(fig)
 
 
-def _save(fig, path: Path) -> None:
+def pyplot():
+    """matplotlib.pyplot on the Agg backend: files only, so plotting needs no display (imported late, as it is slow)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_png(fig, path: Path) -> None:
     """Write a figure as PNG atomically, without the Software tag, so its bytes do not follow matplotlib's version."""
     import io
 

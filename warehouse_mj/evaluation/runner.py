@@ -202,6 +202,7 @@ def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list
         "time_s": round(summary["time_s"], _DECIMALS),
         "near_misses": summary["near_misses"],
         "min_clearance_m": round(min(summary["min_clearance_m"], 99.0), _DECIMALS),
+        "min_person_clearance_m": _rounded_or_none(summary["min_person_clearance_m"]),
         "path_length_m": round(summary["path_length_m"], _DECIMALS),
         "route_length_m": round(summary["route_length_m"], _DECIMALS),
         "smoothness_mean_abs_yaw_accel_radps2": round(summary["mean_abs_yaw_accel_radps2"], _DECIMALS),
@@ -212,6 +213,11 @@ def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list
         "collision": _rounded_collision(summary["collision"]),
         "trajectory": _round(trajectory),
     }
+
+
+def _rounded_or_none(value: float | None) -> float | None:
+    """A figure to the record's decimals; None (an episode without people) stays None."""
+    return None if value is None else round(value, _DECIMALS)
 
 
 def _rounded_collision(collision: dict | None) -> dict | None:
