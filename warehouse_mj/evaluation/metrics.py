@@ -113,11 +113,18 @@ def heading_oscillations(yaw_rate_radps: Sequence[float], threshold_radps: float
 # attribution (written before collisions were attributed) has kind UNKNOWN_COLLISION_KIND.
 # Records written before the people could notice the robot had everybody oblivious.
 PEOPLE_BEHAVIOUR_OF_OLD_RECORDS = "oblivious"
+# Records written before `eval --near-miss` counted their events with the default settings.
+NEAR_MISS_PRESET_OF_OLD_RECORDS = "default"
 
 
 def randomization_of(record: dict) -> str:
     """The record's randomization preset; records older than the presets ran nominal."""
     return record.get("randomization_preset", "nominal")
+
+
+def near_miss_preset_of(record: dict) -> str:
+    """The near-miss preset the record's events were counted with; records older than the choice used the default."""
+    return record.get("near_miss_preset", NEAR_MISS_PRESET_OF_OLD_RECORDS)
 
 
 def people_behaviour_of(record: dict) -> str:
