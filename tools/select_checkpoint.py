@@ -135,13 +135,21 @@ def select(args: argparse.Namespace) -> int:
         shutil.copyfile(onnx_path, staged)
         staged.replace(args.run / "best.onnx")
     _write(out, harness, measured, best)
-    print(json.dumps({"best": best["checkpoint"], "success_rate": best["success_rate"], "onnx": str(args.run / "best.onnx")}))
+    print(
+        json.dumps(
+            {"best": best["checkpoint"], "success_rate": best["success_rate"], "onnx": str(args.run / "best.onnx")}
+        )
+    )
     return 0
 
 
 def _write(out: Path, harness: dict, measured: dict[int, dict], best: dict | None = None) -> None:
     entries = [measured[k] for k in sorted(measured)]
-    document = {"harness": harness, "rule": "highest success, then fewer near-misses, then later", "checkpoints": entries}
+    document = {
+        "harness": harness,
+        "rule": "highest success, then fewer near-misses, then later",
+        "checkpoints": entries,
+    }
     if best is not None:
         document["best"] = best["checkpoint"]
     write_text_atomic(out, json.dumps(document, indent=1) + "\n")
