@@ -31,6 +31,9 @@ CONFIDENCE_LEVEL = 0.95
 BOOTSTRAP_RESAMPLES = 2000
 BOOTSTRAP_SEED = 20261213
 
+# what an evaluation record's outcome can be (a fault is recorded as a timeout)
+OUTCOMES = ("success", "collision", "timeout")
+
 # columns of a trajectory row
 TRAJECTORY_COLUMNS = ("t", "x", "y", "yaw", "v", "w", "clearance")
 
@@ -196,7 +199,7 @@ def summarize(records: Iterable[dict]) -> list[dict]:
         # position, so an unsorted group gave intervals that moved in the last digit between runs.
         group = sorted(group, key=lambda r: (r.get("seed", 0), r.get("episode", 0)))
         n = len(group)
-        counts = {o: sum(r["outcome"] == o for r in group) for o in ("success", "collision", "timeout")}
+        counts = {o: sum(r["outcome"] == o for r in group) for o in OUTCOMES}
         near = [r["near_misses"] for r in group]
         transit = [r["time_s"] for r in group if r["outcome"] == "success"]
         row = {
