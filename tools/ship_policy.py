@@ -1,0 +1,547 @@
+"""Ship a trained policy: its ONNX export, its checkpoint and a model card in ``training/policies/<name>/``.
+
+A shipped policy is what a user evaluates, renders or deploys without training: the folder holds
+
+  - ``policy.onnx``: the deterministic actor, what ``warehouse-mj eval --policy`` and
+    ``warehouse_mj.deploy.PolicyRunner`` take (exported from the checkpoint with
+    ``warehouse_mj_train.export.export_onnx``; a DDPG run's own ``policy.onnx``, copied, since a
+    DDPG checkpoint exports only inside its trainer);
+  - ``checkpoint.pt`` (a DDPG run: ``checkpoint.zip``, SB3's format): the checkpoint as the run
+    wrote it, byte for byte, optimiser state included, so a user can fine-tune from it;
+  - ``settings.json``: the run's resolved settings, everything the run depended on;
+  - ``model_card.md``: what it is, how it was trained, its observation and action contract, its
+    evaluation and how to run it; ``card.json``: the same facts and the files' sha256 and sizes.
+
+The facts are read, not typed in: the preset, seed and budget from the run's ``settings.json``,
+iterations, env steps, wall time and env-steps/s from its ``progress.jsonl`` (up to the shipped
+checkpoint), the contract from the export's deploy metadata, the evaluation from ``eval``'s
+``summary.json`` files. The folder is written atomically: staged beside it, then swapped in, so
+rerunning the tool over a shipped policy (the lead engineer re-ships the final ones) replaces it
+whole or not at all. Bad input is one ``error: ...`` line and exit code 2.
+
+    .venv/bin/python tools/ship_policy.py RUN_DIR --checkpoint model_849.pt --name near_miss
+        [--eval-summary runs/eval/summary.json ...] [--note TEXT] [--policies-dir training/policies]
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from warehouse_mj.errors import UserError, one_line
+from warehouse_mj.fileio import write_text_atomic
+
+ROOT = Path(__file__).resolve().parent.parent
+POLICIES_DIR = ROOT / "training" / "policies"
+ONNX_NAME = "policy.onnx"
+CARD_MD = "model_card.md"
+CARD_JSON = "card.json"
+SETTINGS_NAME = "settings.json"
+CARD_FORMAT = "warehouse-mj-model-card"
+CARD_VERSION = 1
+# A folder name that is safe on every file system and in a shell command: no dots, no slashes.
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
+_DDPG_MODEL = re.compile(r"^model_(\d+)\.zip$")
+
+
+# ----- reading the run --------------------------------------------------------------------------
+def read_json(path: Path, what: str) -> Any:
+    """A JSON file's content; one-line UserError naming ``what`` when it is missing or unreadable."""
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise UserError(f"no {what} at {path}") from None
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{path} is not a readable {what}: {one_line(exc, 120)}") from None
+
+
+def progress_lines(run_dir: Path) -> list[dict]:
+    """The run's progress.jsonl lines (whole lines only: a killed run may have torn its last one)."""
+    from warehouse_mj_train.runlog import PROGRESS_FILE
+
+    try:
+        text = (run_dir / PROGRESS_FILE).read_text()
+    except OSError:
+        return []
+    lines = []
+    for line in text.splitlines():
+        try:
+            record = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(record, dict):
+            lines.append(record)
+    return lines
+
+
+def budget_facts(lines: Sequence[Mapping[str, Any]], upto: Mapping[str, Any] | None) -> dict[str, Any]:
+    """Env steps, wall minutes and the median env-steps/s of the progress lines up to ``upto`` (a line).
+
+    None for each figure the log does not give (a run without progress.jsonl, or a checkpoint
+    whose line is missing). The median, not the mean: one slow iteration (a checkpoint, a busy
+    machine) does not move it.
+    """
+    if upto is None:
+        return {"env_steps": None, "minutes": None, "median_env_steps_per_s": None}
+    rates = [
+        float(r)
+        for line in lines
+        if line.get("env_steps", 0) <= upto["env_steps"]
+        and isinstance(r := line.get("perf/env_steps_per_s"), int | float)
+        and math.isfinite(r)
+    ]
+    return {
+        "env_steps": int(upto["env_steps"]),
+        "minutes": float(upto["minutes"]),
+        "median_env_steps_per_s": round(statistics.median(rates), 1) if rates else None,
+    }
+
+
+def ppo_facts(run_dir: Path, checkpoint: Path, settings: Mapping[str, Any]) -> dict[str, Any]:
+    """What a PPO checkpoint holds: iterations done and the budget it took; UserError if it is not this run's."""
+    from warehouse_mj_train import settings as run_settings
+    from warehouse_mj_train.checkpoint import read_checkpoint
+
+    loaded, meta = read_checkpoint(checkpoint)
+    recorded = meta.get("extra", {}).get("settings_fingerprint")
+    if recorded is not None and recorded != run_settings.fingerprint(settings):
+        raise UserError(f"{checkpoint} was written by a run with other settings than {run_dir / SETTINGS_NAME}")
+    iterations = int(loaded["iter"]) + 1  # model_<i>.pt is saved after iteration i (0-based) is done
+    lines = progress_lines(run_dir)
+    line = next((r for r in lines if r.get("iteration") == iterations), None)
+    return {"iterations": iterations, **budget_facts(lines, line)}
+
+
+def ddpg_facts(run_dir: Path, checkpoint: Path, settings: Mapping[str, Any]) -> dict[str, Any]:
+    """What a DDPG checkpoint holds (its ``checkpoint_<steps>.json``): env and gradient steps, minutes."""
+    from warehouse_mj_train import settings as run_settings
+
+    match = _DDPG_MODEL.match(checkpoint.name)
+    if match is None:
+        raise UserError(f"{checkpoint}: a DDPG run's checkpoints are model_<env_steps>.zip")
+    state = read_json(run_dir / f"checkpoint_{match.group(1)}.json", "DDPG checkpoint state")
+    if not isinstance(state, dict) or state.get("model") != checkpoint.name:
+        raise UserError(f"{run_dir}: checkpoint_{match.group(1)}.json does not describe {checkpoint.name}")
+    if state.get("settings_fingerprint") != run_settings.fingerprint(settings):
+        raise UserError(f"{checkpoint} was written by a run with other settings than {run_dir / SETTINGS_NAME}")
+    lines = [r for r in progress_lines(run_dir) if r.get("env_steps", 0) <= state["env_steps"]]
+    facts = budget_facts(lines, lines[-1] if lines else None)
+    facts.update(env_steps=int(state["env_steps"]), minutes=round(float(state["elapsed_s"]) / 60.0, 3))
+    return {"iterations": None, "gradient_steps": int(state["gradient_steps"]), **facts}
+
+
+def training_command(settings: Mapping[str, Any], run_dir: Path, shipped_preset: bool) -> str:
+    """The ``warehouse-mj train`` command that makes this run (its every override spelled out)."""
+    preset = settings["preset"] if shipped_preset else f"{settings['preset']}.yaml"
+    env = settings["env"]
+    parts = [
+        "warehouse-mj train",
+        f"--preset {preset}",
+        f"--randomization {env['randomization']}",
+        f"--people {env['people_behaviour']}",
+        f"--envs {settings['envs']}",
+        f"--seed {settings['seed']}",
+    ]
+    if settings.get("algorithm") == "ddpg":
+        parts.append(f"--minutes {settings['minutes']:g}")
+    else:
+        parts.append(f"--iterations {settings['iterations']}")
+    parts.append(f"--out runs/{run_dir.name}")
+    return " ".join(parts)
+
+
+def commit_of(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The commit the run started on if settings.json records one, else this checkout's (the shipping commit)."""
+    recorded = settings.get("commit")
+    if isinstance(recorded, str) and recorded:
+        return {"sha": recorded, "kind": "run"}
+    try:
+        sha = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = bool(
+            subprocess.run(
+                ["git", "status", "--porcelain", "--untracked-files=no"],
+                cwd=ROOT,
+                capture_output=True,
+                text=True,
+                check=True,
+            ).stdout.strip()
+        )
+    except (OSError, subprocess.CalledProcessError):
+        return {"sha": "unknown", "kind": "shipping", "dirty": None}
+    return {"sha": sha, "kind": "shipping", "dirty": dirty}
+
+
+# ----- the evaluation ---------------------------------------------------------------------------
+_ROW_KEYS = (
+    "policy",
+    "randomization",
+    "people",
+    "density",
+    "episodes",
+    "success_rate",
+    "success_rate_ci",
+    "collision_rate",
+    "collision_rate_ci",
+    "near_misses_per_episode",
+    "near_misses_per_episode_ci",
+)
+
+
+def evaluation_rows(paths: Sequence[Path]) -> list[dict[str, Any]]:
+    """The headline figures of every row of the given ``eval`` summary.json files, with where they came from.
+
+    The seeds and layout preset come from the episodes.jsonl beside a summary when it is there
+    (summary.json itself does not record them).
+    """
+    rows = []
+    for path in paths:
+        summary = read_json(path, "evaluation summary.json")
+        found = summary.get("rows") if isinstance(summary, dict) else None
+        if not isinstance(found, list) or not found:
+            raise UserError(f"{path} is not an evaluation summary: no 'rows' (made by warehouse-mj eval)")
+        seeds, layouts = _episode_set_of(path.parent)
+        for row in found:
+            missing = [k for k in _ROW_KEYS if not isinstance(row, dict) or k not in row]
+            if missing:
+                raise UserError(f"{path}: a row lacks {', '.join(missing)}")
+            rows.append(
+                {
+                    **{k: row[k] for k in _ROW_KEYS},
+                    "source": str(path),
+                    "seeds": seeds.get(row["policy"]),
+                    "layout_preset": layouts.get(row["policy"]),
+                }
+            )
+    return rows
+
+
+def _episode_set_of(folder: Path) -> tuple[dict[str, list[int]], dict[str, str]]:
+    """Per policy name: the evaluation seeds and layout preset of the episodes.jsonl in ``folder`` ({} without it)."""
+    seeds: dict[str, set[int]] = {}
+    layouts: dict[str, str] = {}
+    try:
+        text = (folder / "episodes.jsonl").read_text()
+    except OSError:
+        return {}, {}
+    for line in text.splitlines():
+        try:
+            record = json.loads(line)
+        except ValueError:
+            continue
+        policy = record.get("policy")
+        if isinstance(record.get("seed"), int):
+            seeds.setdefault(policy, set()).add(record["seed"])
+        if isinstance(record.get("layout_preset"), str):
+            layouts.setdefault(policy, record["layout_preset"])
+    return {k: sorted(v) for k, v in seeds.items()}, layouts
+
+
+# ----- writing the folder -----------------------------------------------------------------------
+def file_facts(path: Path) -> dict[str, Any]:
+    """sha256 and size of a file: what card.json promises the folder holds."""
+    return {"sha256": hashlib.sha256(path.read_bytes()).hexdigest(), "bytes": path.stat().st_size}
+
+
+def _default_dir_mode() -> int:
+    """The permissions a plain mkdir would give a folder under the current umask."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o777 & ~umask
+
+
+def replace_folder(staged: Path, target: Path) -> None:
+    """Put the staged folder at ``target``: renames only, the old folder set aside first and removed last."""
+    old = None
+    if target.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent))
+        old.rmdir()
+        target.rename(old)
+    try:
+        staged.rename(target)
+    except OSError:
+        if old is not None:
+            old.rename(target)
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def ship(
+    run_dir: Path,
+    checkpoint_name: str,
+    name: str,
+    eval_summaries: Sequence[Path] = (),
+    note: str | None = None,
+    policies_dir: Path = POLICIES_DIR,
+) -> Path:
+    """Write ``policies_dir/name`` (see the module docstring); return it. Every bad input is a UserError."""
+    from warehouse_mj.deploy import PolicyRunner
+    from warehouse_mj_train import settings as run_settings
+    from warehouse_mj_train.presets import TRAINING
+
+    if not _NAME.match(name):
+        raise UserError(f"--name {name!r}: use letters, digits, '_' and '-' (at most 64), a letter or digit first")
+    if not run_dir.is_dir():
+        raise UserError(f"no training run at {run_dir}")
+    settings = read_json(run_dir / SETTINGS_NAME, "training run settings (settings.json)")
+    if not isinstance(settings, dict) or not {"preset", "env", "seed", "envs"} <= set(settings):
+        raise UserError(f"{run_dir / SETTINGS_NAME} is not a training run's settings (made by warehouse-mj train)")
+    checkpoint = run_dir / checkpoint_name
+    if not checkpoint.is_file():
+        raise UserError(f"no checkpoint {checkpoint_name} in {run_dir}")
+    ddpg = settings.get("algorithm") == "ddpg"
+    facts = ddpg_facts(run_dir, checkpoint, settings) if ddpg else ppo_facts(run_dir, checkpoint, settings)
+    evaluation = evaluation_rows(eval_summaries)
+    shipped_preset = settings["preset"] in TRAINING.names()
+
+    policies_dir.mkdir(parents=True, exist_ok=True)
+    staged = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".tmp", dir=policies_dir))
+    try:
+        staged.chmod(_default_dir_mode())  # mkdtemp's 0700 would make the shipped folder private
+        checkpoint_file = "checkpoint.zip" if ddpg else "checkpoint.pt"
+        shutil.copyfile(checkpoint, staged / checkpoint_file)
+        if ddpg:
+            _copy_ddpg_export(run_dir, checkpoint, staged / ONNX_NAME)
+        else:
+            from warehouse_mj_train.export import export_onnx
+
+            export_onnx(checkpoint, staged / ONNX_NAME)  # from the run's file: its metadata names model_<i>.pt
+        write_text_atomic(staged / SETTINGS_NAME, json.dumps(settings, indent=1, sort_keys=True) + "\n")
+        runner = PolicyRunner.from_file(staged / ONNX_NAME)  # the deploy side must open what is shipped
+        env = run_settings.env_config(settings)
+        card = {
+            "format": CARD_FORMAT,
+            "version": CARD_VERSION,
+            "name": name,
+            "algorithm": "ddpg" if ddpg else "ppo",
+            "preset": settings["preset"],
+            "preset_shipped": shipped_preset,
+            "preset_description": settings.get("description") or _preset_description(settings["preset"]),
+            "run": run_dir.name,
+            "checkpoint": checkpoint.name,
+            "training": {
+                "command": training_command(settings, run_dir, shipped_preset),
+                "seed": settings["seed"],
+                "envs": settings["envs"],
+                "rollout_steps": settings.get("rollout_steps"),
+                "budget": settings.get("minutes" if ddpg else "iterations"),
+                "budget_unit": "minutes" if ddpg else "iterations",
+                **facts,
+                "env": dict(settings["env"]),
+            },
+            "commit": commit_of(settings),
+            "contract": {
+                "inputs": {k: list(v) for k, v in runner.graph.inputs.items()},
+                "output": {"action": [runner.graph.meta["num_actions"]]},
+                "control_period_s": 1.0 / env.control_hz,
+                "deploy": runner.spec.to_dict(),
+            },
+            "evaluation": evaluation or None,
+            "note": note,
+            "files": {f: file_facts(staged / f) for f in (ONNX_NAME, checkpoint_file, SETTINGS_NAME)},
+        }
+        target = policies_dir / name
+        write_text_atomic(staged / CARD_JSON, json.dumps(card, indent=1) + "\n")
+        write_text_atomic(staged / CARD_MD, model_card_markdown(card, _display_path(target)))
+        replace_folder(staged, target)
+    except BaseException:
+        shutil.rmtree(staged, ignore_errors=True)
+        raise
+    return target
+
+
+def _copy_ddpg_export(run_dir: Path, checkpoint: Path, out: Path) -> None:
+    """A DDPG run's policy.onnx, if it was exported from ``checkpoint`` (it is written at the end of training)."""
+    from warehouse_mj.deploy import OnnxGraph
+
+    exported = run_dir / ONNX_NAME
+    source = OnnxGraph(exported).meta.get("source_checkpoint") if exported.is_file() else None
+    if source != checkpoint.name:
+        found = f"its {ONNX_NAME} was exported from {source}" if source else f"it has no {ONNX_NAME}"
+        raise UserError(
+            f"{run_dir}: {found}, not {checkpoint.name}; a DDPG checkpoint is exported by its trainer, "
+            "at the end of training: ship the run's last checkpoint"
+        )
+    shutil.copyfile(exported, out)
+
+
+def _preset_description(preset: str) -> str | None:
+    """A shipped preset's description, for runs whose settings predate the key."""
+    from warehouse_mj.presets import load_preset
+    from warehouse_mj_train.presets import TRAINING
+
+    if preset not in TRAINING.names():
+        return None
+    return load_preset(TRAINING, preset).values.get("description")
+
+
+def _display_path(folder: Path) -> str:
+    """The folder as the card's commands should name it: relative to the project when inside it."""
+    try:
+        return str(folder.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(folder)
+
+
+# ----- the human card ---------------------------------------------------------------------------
+def _pct(value: float, ci: Sequence[float]) -> str:
+    return f"{100 * value:.1f} [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}]"
+
+
+def _mean(value: float | None, ci: Sequence[float] | None) -> str:
+    return "-" if value is None or ci is None else f"{value:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]"
+
+
+def _or_unknown(value: Any, fmt: str = "{}") -> str:
+    return "not recorded" if value is None else fmt.format(value)
+
+
+def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
+    """``model_card.md``: the card for a person, every figure from ``card`` (card.json)."""
+    t = card["training"]
+    deploy = card["contract"]["deploy"]
+    scan = deploy["scan"]
+    low, high = deploy["action_low"], deploy["action_high"]
+    algorithm = "DDPG (Stable-Baselines3)" if card["algorithm"] == "ddpg" else "PPO (rsl-rl)"
+    description = card["preset_description"] or "no description recorded"
+    preset_note = "" if card["preset_shipped"] else " (a preset file of the run's own, not in training/presets/)"
+    env = t["env"]
+    seeds = env.get("layout_seeds")
+    layouts = f"{env['layout_preset']} layouts {', '.join(map(str, seeds))}" if seeds else env["layout_preset"]
+    commit = card["commit"]
+    if commit["kind"] == "run":
+        commit_line = f"`{commit['sha']}`, the commit the run started on"
+    else:
+        dirty = " (with uncommitted changes)" if commit.get("dirty") else ""
+        commit_line = f"`{commit['sha']}`{dirty}, the shipping commit (the run did not record the one it started on)"
+    if card["algorithm"] == "ddpg":
+        budget = (
+            f"{_or_unknown(t['env_steps'], '{:,}')} env steps and {t['gradient_steps']:,} gradient steps in "
+            f"{_or_unknown(t['minutes'], '{:.1f}')} min of the run's {t['budget']:g}-minute budget"
+        )
+    else:
+        budget = (
+            f"{t['iterations']:,} iterations of the run's {t['budget']:,}, "
+            f"{_or_unknown(t['env_steps'], '{:,}')} env steps, {_or_unknown(t['minutes'], '{:.1f}')} min wall time"
+        )
+    rate = _or_unknown(t["median_env_steps_per_s"], "{:,.0f}")
+    onnx = f"{folder}/{ONNX_NAME}"
+    lines = [
+        f"# {card['name']}: a shipped {algorithm} policy",
+        "",
+        f"The deterministic actor of checkpoint `{card['checkpoint']}` of the training run `{card['run']}`, "
+        f"trained with the `{card['preset']}` preset{preset_note}: {description}.",
+        "",
+    ]
+    if card.get("note"):
+        lines += [card["note"], ""]
+    lines += [
+        "## Files",
+        "",
+        "| file | bytes | sha256 |",
+        "|---|---|---|",
+        *(f"| {f} | {v['bytes']:,} | `{v['sha256']}` |" for f, v in card["files"].items()),
+        "",
+        "## Training",
+        "",
+        f"- Command: `{t['command']}`",
+        f"- Seed {t['seed']}, {t['envs']} environments; {layouts}, {env['density']} density, "
+        f"`{env['randomization']}` randomization, people `{env['people_behaviour']}`",
+        f"- Budget: {budget}; median {rate} env-steps/s",
+        f"- Commit: {commit_line}",
+        "",
+        "## Observation and action",
+        "",
+        f"- `scan` [batch, {scan['stack']}, {scan['beams']}] float32: the last {scan['stack']} lidar scans, "
+        f"oldest first, {scan['beams']} beams from {scan['angle_min_rad']:.4f} rad every "
+        f"{scan['angle_increment_rad']:.6f} rad, ranges clipped to [{scan['range_min_m']:g}, "
+        f"{scan['range_max_m']:g}] m and divided by {scan['range_max_m']:g} (no return reads 1)",
+        f"- `proprio` [batch, {len(deploy['proprio_fields'])}] float32: "
+        f"{', '.join(deploy['proprio_fields'])} (speed / {deploy['max_linear_speed_mps']:g} m/s, "
+        f"yaw rate / {deploy['max_angular_speed_radps']:g} rad/s, subgoal in the robot frame)",
+        f"- `action` [batch, 2]: v in [{low[0]:g}, {high[0]:g}] m/s, w in [{low[1]:g}, {high[1]:g}] rad/s, "
+        f"every {card['contract']['control_period_s']:g} s",
+        "",
+        "## Evaluation",
+        "",
+    ]
+    if card["evaluation"]:
+        lines += [
+            "Rates in % and near-misses per episode, with 95% intervals (Wilson; bootstrap for the mean).",
+            "",
+            "| policy | density | randomization | people | episodes | success (%) | collision (%) "
+            "| near-misses / episode | seeds |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for r in card["evaluation"]:
+            seeds_text = "-" if not r["seeds"] else ", ".join(map(str, r["seeds"]))
+            lines.append(
+                f"| {r['policy']} | {r['density']} | {r['randomization']} | {r['people']} | {r['episodes']} "
+                f"| {_pct(r['success_rate'], r['success_rate_ci'])} "
+                f"| {_pct(r['collision_rate'], r['collision_rate_ci'])} "
+                f"| {_mean(r['near_misses_per_episode'], r['near_misses_per_episode_ci'])} | {seeds_text} |"
+            )
+        sources = sorted({r["source"] for r in card["evaluation"]})
+        lines += ["", f"From {', '.join(f'`{s}`' for s in sources)}."]
+    else:
+        lines.append("Not evaluated yet.")
+    lines += [
+        "",
+        "## How to run it",
+        "",
+        f"    warehouse-mj eval --policy {onnx} --episodes 1000 --density low,medium,high --seed 0 --out runs/eval",
+        f"    warehouse-mj render --policy {onnx} --seed 0 --density high --episode 0 --out videos/ep0.mp4",
+        "",
+        "On a robot (numpy and onnxruntime only):",
+        "",
+        "    from warehouse_mj.deploy import LaserScan, PolicyRunner",
+        "",
+        f'    runner = PolicyRunner.from_file("{onnx}")',
+        "    runner.reset()  # at the start of every navigation goal",
+        "    scan = LaserScan(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min, msg.range_max)",
+        "    v, w = runner.act(scan, speed_mps=odom_v, yaw_rate_radps=odom_w, subgoal_xy_m=subgoal_in_robot_frame)[0]",
+        "",
+        "This card is written by `tools/ship_policy.py`; rerun it to re-ship, do not edit it by hand.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, metavar="RUN_DIR", help="a training run folder (warehouse-mj train --out)")
+    parser.add_argument("--checkpoint", required=True, help="the checkpoint in RUN_DIR, e.g. model_849.pt")
+    parser.add_argument("--name", required=True, help="the shipped policy's folder name, e.g. near_miss")
+    parser.add_argument(
+        "--eval-summary", type=Path, nargs="+", default=[], metavar="SUMMARY", help="eval summary.json files"
+    )
+    parser.add_argument("--note", help="a line for the card, e.g. why this checkpoint")
+    parser.add_argument("--policies-dir", type=Path, default=POLICIES_DIR, help="default: training/policies")
+    args = parser.parse_args(argv)
+    try:
+        target = ship(args.run, args.checkpoint, args.name, args.eval_summary, args.note, args.policies_dir)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    card = json.loads((target / CARD_JSON).read_text())
+    sizes = ", ".join(f"{f} {v['bytes'] / 1e6:.2f} MB" for f, v in card["files"].items())
+    print(f"shipped {args.run / args.checkpoint} as {target}/ ({sizes})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
