@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import zipfile
 from pathlib import Path
 
@@ -89,3 +90,10 @@ def test_the_onnx_acts_in_its_box_and_is_its_checkpoints_export(folder, episode_
     for obs in seen:
         np.testing.assert_allclose(again.run(obs), policy.graph.run(obs), atol=1e-4, rtol=0)
 
+
+def test_the_demo_runs_a_shipped_policy_that_exists():
+    makefile = (ROOT / "Makefile").read_text()
+    shipped = re.search(r"^SHIPPED := (\S+)$", makefile, re.MULTILINE)
+    assert shipped is not None and (ROOT / shipped.group(1)).is_file()
+    demo = makefile.split("\ndemo:", 1)[1].split("\n\n", 1)[0]
+    assert "eval --policy $(SHIPPED)" in demo and "render --policy $(SHIPPED)" in demo
