@@ -158,14 +158,20 @@ def training_command(settings: Mapping[str, Any], run_dir: Path, shipped_preset:
         parts.append(f"--minutes {settings['minutes']:g}")
     else:
         parts.append(f"--iterations {settings['iterations']}")
-    parts.append(f"--out runs/{run_dir.name}")
+    parts.append(f"--out {run_dir.as_posix()}")
     return " ".join(parts)
 
 
-def commit_of(settings: Mapping[str, Any]) -> dict[str, Any]:
-    """The commit the run started on if settings.json records one, else this checkout's (the shipping commit)."""
-    recorded = settings.get("commit")
+def commit_of(settings: Mapping[str, Any], run_commit: str | None = None) -> dict[str, Any]:
+    """The commit the run started on, else this checkout's, labelled the shipping commit.
+
+    Runs do not record their commit (it would change the settings fingerprint), so ``run_commit``
+    is what the run's launcher logged; settings.json's ``commit`` is read where a run has one.
+    """
+    recorded = run_commit or settings.get("commit")
     if isinstance(recorded, str) and recorded:
+        if not all(c in "0123456789abcdef" for c in recorded.lower()) or not 7 <= len(recorded) <= 40:
+            raise UserError(f"--run-commit {recorded!r}: not a git commit id (7 to 40 hex digits)")
         return {"sha": recorded, "kind": "run"}
     try:
         sha = subprocess.run(
@@ -287,6 +293,7 @@ def ship(
     eval_summaries: Sequence[Path] = (),
     note: str | None = None,
     policies_dir: Path = POLICIES_DIR,
+    run_commit: str | None = None,
 ) -> Path:
     """Write ``policies_dir/name`` (see the module docstring); return it. Every bad input is a UserError."""
     from warehouse_mj.deploy import PolicyRunner
@@ -297,6 +304,8 @@ def ship(
         raise UserError(f"--name {name!r}: use letters, digits, '_' and '-' (at most 64), a letter or digit first")
     if not run_dir.is_dir():
         raise UserError(f"no training run at {run_dir}")
+    if run_commit is not None:
+        commit_of({}, run_commit)  # refuse a bad id before anything is staged
     settings = read_json(run_dir / SETTINGS_NAME, "training run settings (settings.json)")
     if not isinstance(settings, dict) or not {"preset", "env", "seed", "envs"} <= set(settings):
         raise UserError(f"{run_dir / SETTINGS_NAME} is not a training run's settings (made by warehouse-mj train)")
@@ -343,7 +352,7 @@ def ship(
                 **facts,
                 "env": dict(settings["env"]),
             },
-            "commit": commit_of(settings),
+            "commit": commit_of(settings, run_commit),
             "contract": {
                 "inputs": {k: list(v) for k, v in runner.graph.inputs.items()},
                 "output": {"action": [runner.graph.meta["num_actions"]]},
@@ -531,9 +540,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--note", help="a line for the card, e.g. why this checkpoint")
     parser.add_argument("--policies-dir", type=Path, default=POLICIES_DIR, help="default: training/policies")
+    parser.add_argument("--run-commit", help="the commit the run started on, where its launcher logged it")
     args = parser.parse_args(argv)
     try:
-        target = ship(args.run, args.checkpoint, args.name, args.eval_summary, args.note, args.policies_dir)
+        target = ship(
+            args.run, args.checkpoint, args.name, args.eval_summary, args.note, args.policies_dir, args.run_commit
+        )
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -77,7 +77,12 @@ def test_a_shipped_folder_holds_the_export_the_checkpoint_and_a_card_of_the_runs
     assert card["commit"]["kind"] == "shipping" and card["commit"]["sha"]
     assert card["contract"]["deploy"]["action_high"] == [1.5, 2.0] and card["contract"]["control_period_s"] == 0.1
     (row,) = card["evaluation"]
-    assert (row["policy"], row["density"], row["episodes"], row["seeds"]) == ("policy", "low", 2, [0])
+    assert (row["policy"], row["density"], row["episodes"], row["seeds"]) == (
+        "run",
+        "low",
+        2,
+        [0],
+    )  # eval names policy.onnx by its folder
     assert card["note"] == "a test run"
 
     text = (folder / "model_card.md").read_text()
@@ -106,6 +111,12 @@ def test_a_reship_replaces_the_folder_whole_and_a_failed_one_leaves_it(tiny_run,
     assert json.loads(second["card.json"])["training"]["iterations"] == 2
     assert second["checkpoint.pt"] == (tiny_run / "model_1.pt").read_bytes() != first["checkpoint.pt"]
     assert sorted(p.name for p in policies.iterdir()) == ["tiny"]
+    assert f"--out {tiny_run.as_posix()}" in json.loads(second["card.json"])["training"]["command"]
+
+    assert _ship(tiny_run, "--checkpoint", "model_1.pt", *where, "--run-commit", "3604e6e").returncode == 0
+    third = _files(policies / "tiny")
+    assert json.loads(third["card.json"])["commit"] == {"sha": "3604e6e", "kind": "run"}
+    assert b"`3604e6e`, the commit the run started on" in third["model_card.md"]
 
     corrupt = tiny_run.parent / "corrupt_run"
     corrupt.mkdir()
@@ -113,7 +124,7 @@ def test_a_reship_replaces_the_folder_whole_and_a_failed_one_leaves_it(tiny_run,
     (corrupt / "model_1.pt").write_bytes(b"not a checkpoint")
     failed = _ship(corrupt, "--checkpoint", "model_1.pt", *where)
     assert failed.returncode == 2 and "not a loadable PyTorch checkpoint" in failed.stderr
-    assert _files(policies / "tiny") == second and sorted(p.name for p in policies.iterdir()) == ["tiny"]
+    assert _files(policies / "tiny") == third and sorted(p.name for p in policies.iterdir()) == ["tiny"]
 
 
 @pytest.mark.parametrize(
@@ -126,6 +137,7 @@ def test_a_reship_replaces_the_folder_whole_and_a_failed_one_leaves_it(tiny_run,
         (["--checkpoint", "model_1.pt", "--name", ".hidden"], "--name '.hidden'"),
         (["--checkpoint", "model_1.pt", "--name", "x", "--eval-summary", "settings.json"], "not an evaluation summary"),
         (["--checkpoint", "model_1.pt", "--name", "x", "--eval-summary", "none.json"], "no evaluation summary.json at"),
+        (["--checkpoint", "model_1.pt", "--name", "x", "--run-commit", "main~1"], "not a git commit id"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2_and_writes_nothing(tiny_run, tmp_path, args, message):
