@@ -37,7 +37,7 @@ demo: venv
 	  && $(BIN)/warehouse-mj render --policy $(SHIPPED) --seed 0 --density high --episode $$episode --seconds 30 \
 	    --out demo/video/near_miss.mp4
 	@echo "demo done: demo/layout (open demo/layout/warehouse.xml in MuJoCo's viewer), demo/train (a one-minute run),"
-	@echo "  demo/eval/compare/table.md (the shipped policy, as 'policy', against dwa), demo/video/near_miss.mp4"
+	@echo "  demo/eval/compare/table.md (the shipped near_miss policy against dwa), demo/video/near_miss.mp4"
 
 clean:
 	rm -rf $(VENV) demo .pytest_cache .ruff_cache .hypothesis
