@@ -27,11 +27,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from tune_eval import training_layout_tasks
+from tune_eval import tuning_row
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.evaluation.metrics import summarize
-from warehouse_mj.evaluation.runner import EvalSpec, task_records
 from warehouse_mj.fileio import write_text_atomic
 
 _CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
@@ -49,27 +47,6 @@ def checkpoints(run: Path, every: int) -> list[tuple[int, Path]]:
     if keep[-1:] != found[-1:]:
         keep.append(found[-1])
     return keep
-
-
-def measure(onnx_path: Path, harness: dict, workers: int) -> dict:
-    """The tuning harness's summary row of one exported policy."""
-    spec = EvalSpec(
-        policy=str(onnx_path),
-        episodes=harness["episodes"],
-        densities=(harness["density"],),
-        randomization=harness["randomization"],
-        seed=harness["seed"],
-        people=harness["people"],
-    )
-    tasks = training_layout_tasks(spec, harness["layout_seeds"])
-    (row,) = summarize(list(task_records(tasks, workers, harness["episodes"], False)))
-    return {
-        "success_rate": row["success_rate"],
-        "collision_rate": row["collision_rate"],
-        "near_misses_per_episode": row["near_misses_per_episode"],
-        "transit_time_s": row["transit_time_s"],
-        "collisions_by_kind": {k: v["rate"] for k, v in row["collisions_by_kind"].items()},
-    }
 
 
 def rank_key(entry: dict) -> tuple[float, float, int]:
@@ -124,7 +101,11 @@ def select(args: argparse.Namespace) -> int:
             if iterations not in measured:
                 start = time.perf_counter()
                 onnx_path = export_onnx(path, Path(tmp) / f"{path.stem}.onnx")
-                entry = {"iterations": iterations, "checkpoint": path.name, **measure(onnx_path, harness, args.workers)}
+                entry = {
+                    "iterations": iterations,
+                    "checkpoint": path.name,
+                    **tuning_row(str(onnx_path), harness, args.workers),
+                }
                 entry["wall_s"] = round(time.perf_counter() - start, 1)
                 measured[iterations] = entry
                 _write(out, harness, measured)

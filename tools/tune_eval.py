@@ -35,6 +35,34 @@ def training_layout_tasks(spec: EvalSpec, layout_seeds: list[int]) -> list[Task]
     return tasks
 
 
+def tuning_row(policy: str, harness: dict, workers: int) -> dict:
+    """The harness's one summary row for ``policy`` (dwa, .pt or .onnx), reduced to the tuning figures.
+
+    ``harness`` holds episodes, density, people, randomization, layout_seeds and seed: the keys
+    ``tools/select_checkpoint.py`` records beside its figures so that a resumed sweep can tell
+    whether they still apply.
+    """
+    spec = EvalSpec(
+        policy=policy,
+        episodes=harness["episodes"],
+        densities=(harness["density"],),
+        randomization=harness["randomization"],
+        seed=harness["seed"],
+        people=harness["people"],
+    )
+    tasks = training_layout_tasks(spec, harness["layout_seeds"])
+    (row,) = summarize(list(task_records(tasks, workers, harness["episodes"], False)))
+    return {
+        "success_rate": row["success_rate"],
+        "collision_rate": row["collision_rate"],
+        "timeout_rate": row["timeout_rate"],
+        "near_misses_per_episode": row["near_misses_per_episode"],
+        "transit_time_s": row["transit_time_s"],
+        "collisions_by_kind": {k: v["rate"] for k, v in row["collisions_by_kind"].items()},
+        "moving_collision_rate": row["moving_collision_rate"],
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("policy")
@@ -46,24 +74,20 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1000, help="environment seed of the tuning episodes")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    spec = EvalSpec(
-        policy=args.policy,
-        episodes=args.episodes,
-        densities=(args.density,),
-        randomization=args.randomization,
-        seed=args.seed,
-        people=args.people,
-    )
+    harness = {
+        "episodes": args.episodes,
+        "density": args.density,
+        "people": args.people,
+        "randomization": args.randomization,
+        "layout_seeds": args.layout_seeds,
+        "seed": args.seed,
+    }
     start = time.perf_counter()
-    records = list(task_records(training_layout_tasks(spec, args.layout_seeds), args.workers, args.episodes, False))
-    for row in summarize(records):
-        keep = ("success_rate", "collision_rate", "timeout_rate", "near_misses_per_episode", "transit_time_s")
-        out = {"policy": args.policy, "people": row["people"], "density": row["density"], "episodes": row["episodes"]}
-        out.update({k: row[k] for k in keep})
-        out["collisions_by_kind"] = {k: v["rate"] for k, v in row["collisions_by_kind"].items()}
-        out["moving_collision_rate"] = row["moving_collision_rate"]
-        out["wall_s"] = round(time.perf_counter() - start, 1)
-        print(json.dumps(out))
+    row = tuning_row(args.policy, harness, args.workers)
+    out = {"policy": args.policy, "people": args.people, "density": args.density, "episodes": args.episodes}
+    out.update(row)
+    out["wall_s"] = round(time.perf_counter() - start, 1)
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,109 @@
+"""Which part of the reality gap costs a policy most: nominal with one group of terms at reality_gap's range.
+
+``eval --randomization reality_gap`` moves every term at once, so its drop in success says how
+much the gap costs but not what in it. This builds, for each group of randomization terms, the
+``nominal`` preset with that group's ranges taken from ``reality_gap`` (the lidar, the latencies,
+the floor, the load, the motors, the wheels; the drive terms together; the drive terms with the
+latencies), runs the tuning harness of ``tools/tune_eval.py`` for each (training layouts,
+environment seed 1000, never the evaluation set) and prints one JSON line per group, nominal and
+the whole gap first and last. The presets are read from ``warehouse_mj/presets/randomization/``,
+so the groups follow whatever the shipped presets say.
+
+    .venv/bin/python tools/reality_gap_terms.py POLICY [--episodes 200] [--groups lidar latency ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+from tune_eval import tuning_row
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.randomization import RandomizationPreset
+
+GROUPS: dict[str, tuple[str, ...]] = {
+    "lidar": ("lidar_noise_std_m", "lidar_dropout_fraction"),
+    "latency": ("lidar_latency_ms", "actuation_latency_ms"),
+    "friction": ("floor_friction_scale",),
+    "load": ("mass_scale", "payload_kg"),
+    "motor": ("motor_strength_scale",),
+    "wheel": ("wheel_radius_error",),
+    "drive": ("floor_friction_scale", "mass_scale", "payload_kg", "motor_strength_scale"),
+    "drive_latency": (
+        "floor_friction_scale",
+        "mass_scale",
+        "payload_kg",
+        "motor_strength_scale",
+        "lidar_latency_ms",
+        "actuation_latency_ms",
+    ),
+}
+
+
+def preset_ranges(name: str) -> dict[str, list[float]]:
+    """A shipped randomization preset's [low, high] range of every term (missing terms at their nominal)."""
+    return {term: list(bounds) for term, bounds in RandomizationPreset.load(name).ranges.items()}
+
+
+def group_preset(nominal: dict, gap: dict, terms: tuple[str, ...]) -> dict[str, list[float]]:
+    """``nominal`` with ``terms`` taken from ``gap``."""
+    unknown = [t for t in terms if t not in nominal or t not in gap]
+    if unknown:
+        raise UserError(f"randomization term {unknown[0]!r} is not in both presets")
+    return {key: (gap[key] if key in terms else value) for key, value in nominal.items()}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("policy", help="dwa, a .pt checkpoint or an .onnx policy")
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--groups", nargs="+", default=list(GROUPS), choices=list(GROUPS))
+    parser.add_argument("--density", default="high")
+    parser.add_argument("--people", default="mixed")
+    parser.add_argument("--layout-seeds", type=int, nargs="+", default=[0, 1, 2, 3])
+    parser.add_argument("--seed", type=int, default=1000, help="environment seed of the tuning episodes")
+    parser.add_argument("--workers", type=int, default=1)
+    args = parser.parse_args()
+    try:
+        if args.episodes < 1:
+            raise UserError("--episodes must be positive")
+        if args.seed == 0 or any(seed >= 1_000_000 for seed in args.layout_seeds):
+            raise UserError("seed 0 and layouts from 1,000,000 are the evaluation set's: tune on training ones")
+        if args.policy != "dwa" and not Path(args.policy).is_file():
+            raise UserError(f"no policy file {args.policy}")
+        nominal, gap = preset_ranges("nominal"), preset_ranges("reality_gap")
+        with tempfile.TemporaryDirectory() as tmp:
+            runs = [("nominal", "nominal")]
+            for group in args.groups:
+                path = Path(tmp) / f"gap_{group}.yaml"
+                path.write_text(yaml.safe_dump(group_preset(nominal, gap, GROUPS[group])))
+                runs.append((group, str(path)))
+            runs.append(("reality_gap", "reality_gap"))
+            for group, randomization in runs:
+                harness = {
+                    "episodes": args.episodes,
+                    "density": args.density,
+                    "people": args.people,
+                    "randomization": randomization,
+                    "layout_seeds": args.layout_seeds,
+                    "seed": args.seed,
+                }
+                start = time.perf_counter()
+                row = tuning_row(args.policy, harness, args.workers)
+                terms = list(GROUPS.get(group, ()))
+                line = {"group": group, "terms": terms, **row, "wall_s": round(time.perf_counter() - start, 1)}
+                print(json.dumps(line), flush=True)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
