@@ -72,3 +72,33 @@ def test_missing_or_bad_summaries_are_one_line_errors(tmp_path):
     result = _run(str(bad), "--out", str(tmp_path / "t.md"))
     assert result.returncode == 2 and "not an evaluation summary" in result.stderr
     assert not (tmp_path / "t.md").exists()
+
+
+def test_paired_differences_on_shared_episodes(tmp_path):
+    def record(policy: str, episode: int, outcome: str, near_misses: int) -> dict:
+        return {
+            "policy": policy,
+            "density": "high",
+            "randomization_preset": "nominal",
+            "people_behaviour": "mixed",
+            "layout_seed": 1_000_000,
+            "seed": 0,
+            "episode": episode,
+            "outcome": outcome,
+            "near_misses": near_misses,
+        }
+
+    ours = [record("near_miss", k, "success", 1) for k in range(4)]
+    theirs = [record("dwa", k, "collision" if k < 2 else "success", 3) for k in range(5)]  # episode 4: not ours
+    folders = []
+    for name, records in (("near_miss", ours), ("dwa", theirs)):
+        folder = _folder(tmp_path / name, [_row(name, 0.9, 0.1, 1.0)])
+        (folder / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
+        folders.append(str(folder))
+    out = tmp_path / "table.md"
+    result = _run(*folders, "--out", str(out), "--paired", *folders)
+    assert result.returncode == 0, result.stderr
+    assert "| dwa | 4 | -50.0 [" in out.read_text()  # 2 of the 4 shared episodes: DWA collided, we did not
+    assert "| -2.00 [-2.00, -2.00] |" in out.read_text()
+    missing = _run(folders[0], "--out", str(out), "--paired", str(tmp_path))
+    assert missing.returncode == 2 and "no episodes.jsonl" in missing.stderr

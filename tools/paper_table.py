@@ -12,9 +12,13 @@ Reads the ``summary.json`` of finished evaluation folders (``warehouse-mj eval``
    clear of (entirely below) DWA's and both binary baselines'. Each check says pass or fail.
 3. **Transfer**: each policy's success at high density under nominal and ``reality_gap``
    randomization, and the change.
+4. **Paired differences** (with ``--paired``, folders holding ``episodes.jsonl``): every policy
+   ran the same seeded episodes, so the near-miss policy's difference from each other policy is
+   measured episode by episode (collision, near-misses), with a 95% bootstrap interval of the
+   mean difference: tighter than comparing two separate intervals.
 
     .venv/bin/python tools/paper_table.py runs/final/*/ --out results/paper_table2.md
-        [--near-miss near_miss] [--dwa dwa] [--binary binary ddpg_binary]
+        [--near-miss near_miss] [--dwa dwa] [--binary binary ddpg_binary] [--paired runs/final/*/nominal]
 """
 
 from __future__ import annotations
@@ -25,6 +29,8 @@ import sys
 from pathlib import Path
 
 from warehouse_mj.errors import UserError
+from warehouse_mj.evaluation.metrics import bootstrap_interval
+from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
 from warehouse_mj.fileio import write_text_atomic
 
 # The paper's Table 2 (section 4.2, "Comparative Evaluation Metrics in High-Density Simulation"):
@@ -165,6 +171,41 @@ def transfer(rows: list[dict], policies: list[str]) -> list[str]:
     return lines
 
 
+def paired_differences(folders: list[Path], near_miss: str) -> list[str]:
+    """Per-episode differences near_miss - other at high density, nominal, mixed people, on shared episodes."""
+    outcomes: dict[str, dict[tuple, tuple[float, float]]] = {}
+    for folder in folders:
+        path = folder / EPISODES_FILE
+        if not path.is_file():
+            raise UserError(f"--paired {folder}: no {EPISODES_FILE} there")
+        for record in read_episodes(path):
+            key = (record["density"], record["randomization_preset"], record.get("people_behaviour", "oblivious"))
+            if key != ("high", "nominal", "mixed"):
+                continue
+            episode = (record["layout_seed"], record["seed"], record["episode"])
+            collided = 1.0 if record["outcome"] == "collision" else 0.0
+            outcomes.setdefault(record["policy"], {})[episode] = (collided, float(record["near_misses"]))
+    ours = outcomes.get(near_miss)
+    if not ours:
+        raise UserError(f"--paired: no high-density nominal episodes of {near_miss} in the folders")
+    lines = [
+        f"| {near_miss} minus | Paired episodes | Collision (points) | Near-misses / episode |",
+        "|---|---|---|---|",
+    ]
+    for other, theirs in sorted(outcomes.items()):
+        shared = sorted(set(ours) & set(theirs))
+        if other == near_miss or not shared:
+            continue
+        collision = [100 * (ours[e][0] - theirs[e][0]) for e in shared]
+        near_misses = [ours[e][1] - theirs[e][1] for e in shared]
+        cells = []
+        for values, digits in ((collision, 1), (near_misses, 2)):
+            low, high = bootstrap_interval(values)
+            cells.append(f"{sum(values) / len(values):+.{digits}f} [{low:+.{digits}f}, {high:+.{digits}f}]")
+        lines.append(f"| {other} | {len(shared)} | {cells[0]} | {cells[1]} |")
+    return lines
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", type=Path, nargs="+", help="evaluation folders or summary.json files")
@@ -174,6 +215,7 @@ def main() -> int:
     parser.add_argument("--ddpg", default="ddpg_binary", help="our policy in the paper's binary-reward DRL row")
     parser.add_argument("--binary", nargs="*", default=["binary"], help="further binary baselines for the bar")
     parser.add_argument("--extra", nargs="*", default=["binary", "reward_shaped", "near_miss_gae"])
+    parser.add_argument("--paired", type=Path, nargs="*", default=[], help="evaluation folders with episodes.jsonl")
     args = parser.parse_args()
     try:
         rows = load_rows(args.folders)
@@ -203,6 +245,19 @@ def main() -> int:
                 "",
             ]
         )
+        if args.paired:
+            text += "\n".join(
+                [
+                    "",
+                    "## Paired differences on the same episodes (high density, nominal, mixed people)",
+                    "",
+                    "Mean per-episode difference with a 95% bootstrap interval; negative: the near-miss",
+                    "policy collided less or had fewer near-misses on the same episodes.",
+                    "",
+                    *paired_differences(args.paired, args.near_miss),
+                    "",
+                ]
+            )
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
