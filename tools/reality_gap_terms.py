@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 import yaml
-from tune_eval import tuning_row
+from tune_eval import add_harness_arguments, harness_of, tuning_row
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.randomization import RandomizationPreset
@@ -62,19 +62,13 @@ def group_preset(nominal: dict, gap: dict, terms: tuple[str, ...]) -> dict[str, 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("policy", help="dwa, a .pt checkpoint or an .onnx policy")
-    parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--groups", nargs="+", default=list(GROUPS), choices=list(GROUPS))
-    parser.add_argument("--density", default="high")
-    parser.add_argument("--people", default="mixed")
-    parser.add_argument("--layout-seeds", type=int, nargs="+", default=[0, 1, 2, 3])
-    parser.add_argument("--seed", type=int, default=1000, help="environment seed of the tuning episodes")
-    parser.add_argument("--workers", type=int, default=1)
+    add_harness_arguments(parser)
     args = parser.parse_args()
     try:
-        if args.episodes < 1:
-            raise UserError("--episodes must be positive")
-        if args.seed == 0 or any(seed >= 1_000_000 for seed in args.layout_seeds):
-            raise UserError("seed 0 and layouts from 1,000,000 are the evaluation set's: tune on training ones")
+        if args.randomization != "nominal":
+            raise UserError("--randomization: the groups are built on nominal; leave it out")
+        base = harness_of(args)
         if args.policy != "dwa" and not Path(args.policy).is_file():
             raise UserError(f"no policy file {args.policy}")
         nominal, gap = preset_ranges("nominal"), preset_ranges("reality_gap")
@@ -86,14 +80,7 @@ def main() -> int:
                 runs.append((group, str(path)))
             runs.append(("reality_gap", "reality_gap"))
             for group, randomization in runs:
-                harness = {
-                    "episodes": args.episodes,
-                    "density": args.density,
-                    "people": args.people,
-                    "randomization": randomization,
-                    "layout_seeds": args.layout_seeds,
-                    "seed": args.seed,
-                }
+                harness = {**base, "randomization": randomization}
                 start = time.perf_counter()
                 row = tuning_row(args.policy, harness, args.workers)
                 terms = list(GROUPS.get(group, ()))

@@ -27,7 +27,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from tune_eval import tuning_row
+from tune_eval import add_harness_arguments, harness_of, tuning_row
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.fileio import write_text_atomic
@@ -58,21 +58,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path, help="a PPO training run folder")
     parser.add_argument("--every", type=int, default=100, help="iterations between the checkpoints measured")
-    parser.add_argument("--episodes", type=int, default=200)
-    parser.add_argument("--density", default="high")
-    parser.add_argument("--people", default="mixed")
-    parser.add_argument("--randomization", default="nominal")
-    parser.add_argument("--layout-seeds", type=int, nargs="+", default=[0, 1, 2, 3])
-    parser.add_argument("--seed", type=int, default=1000, help="environment seed of the tuning episodes")
-    parser.add_argument("--workers", type=int, default=1)
+    add_harness_arguments(parser)
     args = parser.parse_args()
     try:
-        if args.every < 1 or args.episodes < 1:
-            raise UserError("--every and --episodes must be positive")
-        if args.seed == 0:
-            raise UserError("--seed 0 is the evaluation set's seed: tune on another")
-        if any(seed >= 1_000_000 for seed in args.layout_seeds):
-            raise UserError("layout seeds from 1,000,000 are the evaluation set's: tune on training layouts")
+        if args.every < 1:
+            raise UserError("--every must be positive")
+        args.harness = harness_of(args)
         return select(args)
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -82,14 +73,7 @@ def main() -> int:
 def select(args: argparse.Namespace) -> int:
     from warehouse_mj_train.export import export_onnx
 
-    harness = {
-        "episodes": args.episodes,
-        "density": args.density,
-        "people": args.people,
-        "randomization": args.randomization,
-        "layout_seeds": args.layout_seeds,
-        "seed": args.seed,
-    }
+    harness = args.harness
     out = args.run / "selection.json"
     measured: dict[int, dict] = {}
     if out.exists():

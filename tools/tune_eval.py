@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 
+from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.episode_set import EvalEpisode
 from warehouse_mj.evaluation.metrics import summarize
 from warehouse_mj.evaluation.runner import TASK_EPISODES, EvalSpec, Task, task_records
@@ -63,32 +65,51 @@ def tuning_row(policy: str, harness: dict, workers: int) -> dict:
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("policy")
+def add_harness_arguments(parser: argparse.ArgumentParser, workers: int = 1) -> None:
+    """The tuning harness's options, the same in every tool that tunes on the training layouts."""
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--density", default="high")
     parser.add_argument("--people", default="mixed")
     parser.add_argument("--randomization", default="nominal")
     parser.add_argument("--layout-seeds", type=int, nargs="+", default=[0, 1, 2, 3])
     parser.add_argument("--seed", type=int, default=1000, help="environment seed of the tuning episodes")
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=workers)
+
+
+def harness_of(args: argparse.Namespace) -> dict:
+    """The harness settings of parsed options; a UserError for the evaluation set's seeds or layouts.
+
+    The evaluation set (layouts from seed 1,000,000, environment seed 0) is for final tables only,
+    so a tuning tool refuses it rather than let a choice be made on it.
+    """
+    if args.episodes < 1:
+        raise UserError("--episodes must be positive")
+    if args.seed == 0:
+        raise UserError("--seed 0 is the evaluation set's seed: tune on another")
+    if any(seed >= 1_000_000 for seed in args.layout_seeds):
+        raise UserError("layout seeds from 1,000,000 are the evaluation set's: tune on training layouts")
+    keys = ("episodes", "density", "people", "randomization", "layout_seeds", "seed")
+    return {key: getattr(args, key) for key in keys}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("policy")
+    add_harness_arguments(parser, workers=2)
     args = parser.parse_args()
-    harness = {
-        "episodes": args.episodes,
-        "density": args.density,
-        "people": args.people,
-        "randomization": args.randomization,
-        "layout_seeds": args.layout_seeds,
-        "seed": args.seed,
-    }
+    try:
+        harness = harness_of(args)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     start = time.perf_counter()
     row = tuning_row(args.policy, harness, args.workers)
     out = {"policy": args.policy, "people": args.people, "density": args.density, "episodes": args.episodes}
     out.update(row)
     out["wall_s"] = round(time.perf_counter() - start, 1)
     print(json.dumps(out))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
