@@ -69,21 +69,9 @@ def read_json(path: Path, what: str) -> Any:
 
 def progress_lines(run_dir: Path) -> list[dict]:
     """The run's progress.jsonl lines (whole lines only: a killed run may have torn its last one)."""
-    from warehouse_mj_train.runlog import PROGRESS_FILE
+    from warehouse_mj_train.runlog import PROGRESS_FILE, read_progress
 
-    try:
-        text = (run_dir / PROGRESS_FILE).read_text()
-    except OSError:
-        return []
-    lines = []
-    for line in text.splitlines():
-        try:
-            record = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(record, dict):
-            lines.append(record)
-    return lines
+    return read_progress(run_dir / PROGRESS_FILE)
 
 
 def budget_facts(lines: Sequence[Mapping[str, Any]], upto: Mapping[str, Any] | None) -> dict[str, Any]:

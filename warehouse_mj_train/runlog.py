@@ -156,18 +156,27 @@ class RunLogger:
         self.progress.close()
 
 
-def _lines_up_to(path: Path, iteration: int) -> list[dict]:
-    """The whole JSON lines of a progress file up to ``iteration`` (none for a fresh run)."""
+def read_progress(path: Path) -> list[dict]:
+    """The whole JSON object lines of a progress file, in order (none if it is missing).
+
+    A kill can tear the last line; torn or non-object lines are skipped, so every reader of a
+    run's progress (the resume here, ``tools/ship_policy.py``) sees the same lines.
+    """
     try:
         text = path.read_text()
     except OSError:
         return []
-    kept = []
+    records = []
     for line in text.splitlines():
         try:
             record = json.loads(line)
         except ValueError:
             continue  # a line torn by a kill
-        if record.get("iteration", 0) <= iteration:
-            kept.append(record)
-    return kept
+        if isinstance(record, dict):
+            records.append(record)
+    return records
+
+
+def _lines_up_to(path: Path, iteration: int) -> list[dict]:
+    """The whole JSON lines of a progress file up to ``iteration`` (none for a fresh run)."""
+    return [record for record in read_progress(path) if record.get("iteration", 0) <= iteration]
