@@ -25,6 +25,20 @@ if TYPE_CHECKING:
     from warehouse_mj.interface import NavState
 
 LOADER_GROUP = "warehouse_mj.policy_loaders"  # entry points: name = file suffix without the dot
+GENERIC_POLICY_STEMS = ("policy", "best", "checkpoint")  # file stems that say nothing: tables use the folder
+
+
+def policy_display_name(spec: str) -> str:
+    """Short name for tables and video titles: dwa, or the file's stem; a generic stem names its folder.
+
+    An exported run's ``policy.onnx``, a selected ``best.onnx`` and a shipped
+    ``training/policies/<name>/policy.onnx`` would all read "policy" or "best", so those take
+    their folder's name (``runs/near_miss/best.onnx`` is "near_miss").
+    """
+    if spec == "dwa":
+        return spec
+    path = Path(spec)
+    return path.parent.name if path.stem in GENERIC_POLICY_STEMS and path.parent.name else path.stem
 
 
 class Policy(Protocol):

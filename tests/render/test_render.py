@@ -355,6 +355,19 @@ def test_cli_renders_a_dwa_episode(tmp_path):
     assert (tmp_path / "sub" / "dwa_sheet.png").is_file()
 
 
+def test_a_shipped_policy_is_titled_by_its_folder_not_its_file(tmp_path):
+    """training/policies/<name>/policy.onnx renders as <name>, as eval's tables name it."""
+    pytest.importorskip("onnxruntime")
+    shipped = Path(__file__).resolve().parents[2] / "training" / "policies" / "near_miss" / "policy.onnx"
+    out = tmp_path / "near_miss.mp4"
+    result = run_cli(
+        "render", "--policy", str(shipped), "--seed", "0", "--layout", "small", "--seconds", "0.3",
+        "--size", "160x120", "--camera", "top", "--out", str(out),
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "density, policy near_miss:" in result.stdout
+
+
 class FailsOnThirdStep(TurnInPlace):
     """A policy that crashes mid-episode."""
 

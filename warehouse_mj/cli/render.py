@@ -107,6 +107,7 @@ def _check_out(out: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     """Check every argument, run the episode under the policy, write the video and the sheet."""
     from warehouse_mj.errors import UserError
+    from warehouse_mj.policies import policy_display_name
     from warehouse_mj.render.frames import RenderSettings, default_multisamples, gl_backend
     from warehouse_mj.render.recorder import (
         EpisodeRecorder,
@@ -132,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     base = episode_base_config(args)
     policy = episode_policy(args, base)
     env = eval_episode_env(args.seed, args.density, args.episode, base)
-    name = getattr(policy, "name", args.policy)
+    name = policy_display_name(args.policy)
     title = f"{name} | seed {args.seed} ep {args.episode} | {args.density}"
     recorder = EpisodeRecorder(env, policy, settings, title=title, ray_stride=args.ray_stride)
     max_frames = None if args.seconds is None else frames_for_seconds(args.seconds, base.control_hz)

@@ -29,11 +29,10 @@ from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.episode_set import EvalEpisode, episode_config, episode_set
 from warehouse_mj.evaluation.metrics import heading_oscillations
 from warehouse_mj.interface import NavBatch, NavState
-from warehouse_mj.policies import Policy
+from warehouse_mj.policies import Policy, policy_display_name
 
 EPISODES_FILE = "episodes.jsonl"
 TASK_EPISODES = 50
-GENERIC_POLICY_STEMS = ("policy", "best", "checkpoint")  # file stems that say nothing: tables use the folder
 _DECIMALS = 3
 
 
@@ -53,16 +52,8 @@ class EvalSpec:
 
     @property
     def policy_name(self) -> str:
-        """Short name for tables: dwa, or the file's stem; a generic stem names its folder instead.
-
-        An exported run's ``policy.onnx``, a selected ``best.onnx`` and a shipped
-        ``training/policies/<name>/policy.onnx`` would all read "policy" or "best" in a table, so
-        those take their folder's name (``runs/near_miss/best.onnx`` is "near_miss").
-        """
-        if self.policy == "dwa":
-            return self.policy
-        path = Path(self.policy)
-        return path.parent.name if path.stem in GENERIC_POLICY_STEMS and path.parent.name else path.stem
+        """Short name for tables: ``policies.policy_display_name`` of the policy argument."""
+        return policy_display_name(self.policy)
 
     @property
     def randomization_name(self) -> str:
