@@ -150,13 +150,24 @@ def training_command(settings: Mapping[str, Any], run_dir: Path, shipped_preset:
     return " ".join(parts)
 
 
-def commit_of(settings: Mapping[str, Any], run_commit: str | None = None) -> dict[str, Any]:
+def commit_of(
+    settings: Mapping[str, Any], run_commit: str | None = None, run_dir: Path | None = None
+) -> dict[str, Any]:
     """The commit the run started on, else this checkout's, labelled the shipping commit.
 
-    Runs do not record their commit (it would change the settings fingerprint), so ``run_commit``
-    is what the run's launcher logged; settings.json's ``commit`` is read where a run has one.
+    ``run_commit`` (what the run's launcher logged) comes first; then the first stretch in the
+    run's ``run_info.json`` (runs record it since stop 11; later stretches' commits, where they
+    differ, are listed as ``resumed_on``); then a ``commit`` in settings.json.
     """
     recorded = run_commit or settings.get("commit")
+    if not run_commit and run_dir is not None:
+        from warehouse_mj_train.runlog import read_run_info
+
+        shas = [s.get("sha") for s in read_run_info(run_dir)["stretches"] if isinstance(s, dict)]
+        shas = [sha for sha in shas if isinstance(sha, str) and sha]
+        if shas:
+            later = sorted({sha[:7] for sha in shas[1:]} - {shas[0][:7]})
+            return {"sha": shas[0][:7], "kind": "run", **({"resumed_on": later} if later else {})}
     if isinstance(recorded, str) and recorded:
         if not all(c in "0123456789abcdef" for c in recorded.lower()) or not 7 <= len(recorded) <= 40:
             raise UserError(f"--run-commit {recorded!r}: not a git commit id (7 to 40 hex digits)")
@@ -340,7 +351,7 @@ def ship(
                 **facts,
                 "env": dict(settings["env"]),
             },
-            "commit": commit_of(settings, run_commit),
+            "commit": commit_of(settings, run_commit, run_dir),
             "contract": {
                 "inputs": {k: list(v) for k, v in runner.graph.inputs.items()},
                 "output": {"action": [runner.graph.meta["num_actions"]]},
@@ -422,6 +433,8 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
     commit = card["commit"]
     if commit["kind"] == "run":
         commit_line = f"`{commit['sha']}`, the commit the run started on"
+        if commit.get("resumed_on"):
+            commit_line += f" (resumed on {', '.join(f'`{sha}`' for sha in commit['resumed_on'])})"
     else:
         dirty = " (with uncommitted changes)" if commit.get("dirty") else ""
         commit_line = f"`{commit['sha']}`{dirty}, the shipping commit (the run did not record the one it started on)"
@@ -528,7 +541,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--note", help="a line for the card, e.g. why this checkpoint")
     parser.add_argument("--policies-dir", type=Path, default=POLICIES_DIR, help="default: training/policies")
-    parser.add_argument("--run-commit", help="the commit the run started on, where its launcher logged it")
+    parser.add_argument(
+        "--run-commit", help="the commit the run started on, for runs older than run_info.json (which records it)"
+    )
     args = parser.parse_args(argv)
     try:
         target = ship(

@@ -12,8 +12,9 @@ with the same ``minutes``, ``env_steps``, ``rolling/*`` and ``perf/env_steps_per
 ``tools/learning_curve.py`` reads both.
 
 Both trainers share the run folder's rules (``prepare_run_dir``: the resolved settings in
-``RUN/settings.json``, a resumed folder checked against them) and the rolling figures over the last
-finished episodes (``rolling_figures``).
+``RUN/settings.json``, a resumed folder checked against them, and in ``RUN/run_info.json`` the commit
+and time each stretch of the run started on) and the rolling figures over the last finished
+episodes (``rolling_figures``).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -32,6 +34,7 @@ from warehouse_mj.interface import COLLISION_KINDS
 
 PROGRESS_FILE = "progress.jsonl"
 SETTINGS_FILE = "settings.json"
+RUN_INFO_FILE = "run_info.json"  # provenance, kept out of settings.json: a resume may run on a later commit
 ROLLING_WINDOW = 200  # finished episodes in the rolling figures
 
 
@@ -64,8 +67,44 @@ def prepare_run_dir(run_dir: Path, settings: Mapping[str, Any], resume: bool) ->
     try:
         run_dir.mkdir(parents=True, exist_ok=True)
         write_text_atomic(saved_path, json.dumps(settings, indent=1, sort_keys=True) + "\n")
+        record_stretch(run_dir)
     except OSError as exc:
         raise UserError(f"cannot write the run folder {run_dir}: {exc.strerror or one_line(exc)}") from None
+
+
+def source_commit() -> dict[str, Any]:
+    """The git commit of the code now running, and whether tracked files differ from it.
+
+    ``{"sha": None, "dirty": None}`` where the package is not in a git checkout (an installed wheel).
+    """
+    here = Path(__file__).resolve().parent
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", *args], cwd=here, capture_output=True, text=True, check=True).stdout.strip()
+
+    try:
+        sha = git("rev-parse", "HEAD")
+        dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
+    except (OSError, subprocess.CalledProcessError):
+        return {"sha": None, "dirty": None}
+    return {"sha": sha, "dirty": dirty}
+
+
+def read_run_info(run_dir: Path) -> dict[str, Any]:
+    """``RUN/run_info.json``, or an empty record for a run made before it existed (or an unreadable one)."""
+    try:
+        info = json.loads((Path(run_dir) / RUN_INFO_FILE).read_text())
+    except (OSError, ValueError):
+        return {"stretches": []}
+    return info if isinstance(info, dict) and isinstance(info.get("stretches"), list) else {"stretches": []}
+
+
+def record_stretch(run_dir: Path) -> None:
+    """Add this stretch of training (its commit and UTC start) to ``RUN/run_info.json``, atomically."""
+    info = read_run_info(run_dir)
+    stretch = {**source_commit(), "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    info["stretches"].append(stretch)
+    write_text_atomic(Path(run_dir) / RUN_INFO_FILE, json.dumps(info, indent=1) + "\n")
 
 
 def rolling_figures(recent: Sequence[Mapping[str, Any]]) -> dict[str, float]:

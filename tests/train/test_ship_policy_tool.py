@@ -74,7 +74,11 @@ def test_a_shipped_folder_holds_the_export_the_checkpoint_and_a_card_of_the_runs
     assert training["iterations"] == 2 and training["env_steps"] == progress[-1]["env_steps"] == 2 * 4 * 8
     assert training["minutes"] == progress[-1]["minutes"] and training["seed"] == 0
     assert "--preset small_near_miss.yaml" in training["command"] and "--iterations 2" in training["command"]
-    assert card["commit"]["kind"] == "shipping" and card["commit"]["sha"]
+    stretches = json.loads((tiny_run / "run_info.json").read_text())["stretches"]
+    if stretches[0]["sha"]:  # a git checkout: the card names the commit the run recorded, not the shipping one
+        assert card["commit"] == {"sha": stretches[0]["sha"][:7], "kind": "run"}
+    else:
+        assert card["commit"]["kind"] == "shipping"
     assert card["contract"]["deploy"]["action_high"] == [1.5, 2.0] and card["contract"]["control_period_s"] == 0.1
     (row,) = card["evaluation"]
     assert (row["policy"], row["density"], row["episodes"], row["seeds"]) == (
@@ -96,6 +100,31 @@ def test_a_shipped_folder_holds_the_export_the_checkpoint_and_a_card_of_the_runs
     rng = np.random.default_rng(0)
     obs = {"scan": rng.random((5, 3, 360), dtype=np.float32), "proprio": rng.random((5, 4), dtype=np.float32)}
     np.testing.assert_allclose(shipped.run(obs), trained.run(obs), atol=1e-5, rtol=0)
+
+
+def test_the_card_names_the_commits_the_run_recorded_or_else_the_shipping_one(tiny_run, tmp_path):
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(tiny_run, run)
+    first, later = "a" * 40, "b" * 40
+    stretches = [{"sha": first, "dirty": False, "started_utc": "2026-12-15T10:00:00Z"},
+                 {"sha": later, "dirty": False, "started_utc": "2026-12-15T11:00:00Z"}]  # fmt: skip
+    (run / "run_info.json").write_text(json.dumps({"stretches": stretches}))
+    policies = tmp_path / "policies"
+    result = _ship(run, "--checkpoint", "model_1.pt", "--name", "resumed", "--policies-dir", str(policies))
+    assert result.returncode == 0, result.stderr
+    card = json.loads((policies / "resumed" / "card.json").read_text())
+    assert card["commit"] == {"sha": "aaaaaaa", "kind": "run", "resumed_on": ["bbbbbbb"]}
+    assert (
+        "`aaaaaaa`, the commit the run started on (resumed on `bbbbbbb`)"
+        in (policies / "resumed" / "model_card.md").read_text()
+    )
+
+    (run / "run_info.json").unlink()  # a run from before run_info.json: the shipping commit, labelled so
+    result = _ship(run, "--checkpoint", "model_1.pt", "--name", "old", "--policies-dir", str(policies))
+    assert result.returncode == 0, result.stderr
+    assert json.loads((policies / "old" / "card.json").read_text())["commit"]["kind"] == "shipping"
 
 
 def test_a_reship_replaces_the_folder_whole_and_a_failed_one_leaves_it(tiny_run, tmp_path):

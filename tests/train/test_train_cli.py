@@ -80,6 +80,11 @@ def test_resume_after_kill_9_continues_from_the_last_checkpoint(tmp_path):
     assert iterations == list(range(1, newest + 4)), "each iteration once: the killed tail was dropped and redone"
     assert (run / f"model_{newest + 2}.pt").is_file() and (run / "policy.onnx").is_file()
     assert all(b["env_steps"] > a["env_steps"] for a, b in itertools.pairwise(lines))
+    # each stretch records the commit it ran on, outside settings.json (whose fingerprint a resume must match)
+    head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=Path(__file__).parent)
+    stretches = json.loads((run / "run_info.json").read_text())["stretches"]
+    assert len(stretches) == 2 and all(s["started_utc"].endswith("Z") for s in stretches)
+    assert {s["sha"] for s in stretches} == {head.stdout.strip() or None}
 
 
 def test_resume_refuses_a_folder_made_with_other_settings(tmp_path):
