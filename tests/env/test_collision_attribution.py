@@ -35,16 +35,6 @@ def _env(people=0, agvs=0, debris=0, **changes) -> WarehouseNavBatch:
     return env
 
 
-def _place_robot(env: WarehouseNavBatch, xy: np.ndarray, yaw_rad: float) -> None:
-    """Move the resting robot to (xy, yaw) on the floor, at rest."""
-    world = env.worlds[0]
-    root = world.index.root_qpos
-    world.qpos[0, root : root + 2] = xy
-    world.qpos[0, root + 3 : root + 7] = [math.cos(0.5 * yaw_rad), 0.0, 0.0, math.sin(0.5 * yaw_rad)]
-    world.qvel[0] = 0.0
-    world.batch.forward(np.array([0]))
-
-
 def _place_person(env: WarehouseNavBatch, xy: np.ndarray, heading_rad: float) -> None:
     people = env.worlds[0].people
     people.xy[0, 0] = xy
@@ -65,17 +55,10 @@ def _heading(a: np.ndarray, b: np.ndarray) -> float:
     return math.atan2(b[1] - a[1], b[0] - a[0])
 
 
-@pytest.fixture(scope="module")
-def corridor(open_corridor, robot):
-    from warehouse_mj.layout import PRESETS, generate_layout
-
-    return open_corridor(generate_layout(PRESETS["medium"], 0, robot, preset="medium"), 5.0)
-
-
-def test_a_distracted_person_walks_into_the_standing_robot_and_the_record_says_so(corridor):
+def test_a_distracted_person_walks_into_the_standing_robot_and_the_record_says_so(corridor, place_robot):
     robot_xy, person_xy = corridor
     env = _env(people=1, attentive_fraction=0.0, people_settings=STEADY_PEOPLE)
-    _place_robot(env, robot_xy, 0.3)
+    place_robot(env, robot_xy, 0.3)
     _place_person(env, person_xy, _heading(person_xy, robot_xy))
     summary = _run(env, (0.0, 0.0), 80)
     assert summary is not None and summary["outcome"] == "collision"
@@ -88,10 +71,10 @@ def test_a_distracted_person_walks_into_the_standing_robot_and_the_record_says_s
     assert summary["people_behaviour"] == "mixed" and summary["attentive_fraction"] == 0.0
 
 
-def test_an_attentive_person_walking_at_the_standing_robot_gives_way_and_never_touches_it(corridor):
+def test_an_attentive_person_walking_at_the_standing_robot_gives_way_and_never_touches_it(corridor, place_robot):
     robot_xy, person_xy = corridor
     env = _env(people=1, attentive_fraction=1.0, people_settings=STEADY_PEOPLE)
-    _place_robot(env, robot_xy, 0.3)
+    place_robot(env, robot_xy, 0.3)
     _place_person(env, person_xy, _heading(person_xy, robot_xy))
     gave_way = False
     for _ in range(150):
@@ -104,10 +87,10 @@ def test_an_attentive_person_walking_at_the_standing_robot_gives_way_and_never_t
     assert env.state().min_clearance_m[0] > 0.1  # ground truth: the person kept off the chassis
 
 
-def test_the_robot_driving_into_a_person_is_a_collision_with_the_robot_moving(corridor):
+def test_the_robot_driving_into_a_person_is_a_collision_with_the_robot_moving(corridor, place_robot):
     robot_xy, person_xy = corridor
     env = _env(people=1, attentive_fraction=0.0, people_settings={**STEADY_PEOPLE, "speed_range_mps": (0.05, 0.05)})
-    _place_robot(env, robot_xy, _heading(robot_xy, person_xy))
+    place_robot(env, robot_xy, _heading(robot_xy, person_xy))
     _place_person(env, person_xy, _heading(robot_xy, person_xy))  # walking slowly away, ahead of the robot
     summary = _run(env, (1.0, 0.0), 100)
     hit = summary["collision"]
@@ -116,12 +99,12 @@ def test_the_robot_driving_into_a_person_is_a_collision_with_the_robot_moving(co
     assert hit["closing_speed_mps"] == pytest.approx(hit["robot_speed_mps"] - 0.05, abs=0.1)
 
 
-def test_driving_into_a_rack_is_a_static_collision(corridor):
+def test_driving_into_a_rack_is_a_static_collision(corridor, place_robot):
     robot_xy, _ = corridor
     env = _env()
     world = env.worlds[0]
     toward_nearest_obstacle = world.people._away_rad[world.people._cells(robot_xy)] + math.pi
-    _place_robot(env, robot_xy, float(toward_nearest_obstacle))
+    place_robot(env, robot_xy, float(toward_nearest_obstacle))
     summary = _run(env, (0.6, 0.0), 100)
     assert summary["outcome"] == "collision"
     hit = summary["collision"]
@@ -129,11 +112,11 @@ def test_driving_into_a_rack_is_a_static_collision(corridor):
     assert 0.3 < hit["closing_speed_mps"] <= hit["robot_speed_mps"] + 1e-9
 
 
-def test_driving_into_an_agv_is_an_agv_collision(corridor, monkeypatch):
+def test_driving_into_an_agv_is_an_agv_collision(corridor, monkeypatch, place_robot):
     robot_xy, ahead_xy = corridor
     env = _env(agvs=1)
     world = env.worlds[0]
-    _place_robot(env, robot_xy, _heading(robot_xy, ahead_xy))
+    place_robot(env, robot_xy, _heading(robot_xy, ahead_xy))
     agvs = world.agvs
     monkeypatch.setattr(agvs, "step", lambda rng=None: None)  # parked across the corridor
     stop = robot_xy + 0.6 * (ahead_xy - robot_xy) / np.linalg.norm(ahead_xy - robot_xy) * 3.0
@@ -145,11 +128,11 @@ def test_driving_into_an_agv_is_an_agv_collision(corridor, monkeypatch):
     assert summary["collision"]["with"] == "agv" and summary["collision"]["robot_standing"] is False
 
 
-def test_driving_into_debris_is_a_debris_collision(corridor):
+def test_driving_into_debris_is_a_debris_collision(corridor, place_robot):
     robot_xy, ahead_xy = corridor
     env = _env(debris=1)
     world = env.worlds[0]
-    _place_robot(env, robot_xy, _heading(robot_xy, ahead_xy))
+    place_robot(env, robot_xy, _heading(robot_xy, ahead_xy))
     slot = world.index.debris_mocap[0]
     geom = world.index.debris_geoms[0]
     half = world.fields.geom_size[0, geom]

@@ -39,15 +39,6 @@ def _env(people: int, **changes) -> WarehouseNavBatch:
     return env
 
 
-def _stand_robot(env: WarehouseNavBatch, xy: np.ndarray, yaw_rad: float) -> None:
-    world = env.worlds[0]
-    root = world.index.root_qpos
-    world.qpos[0, root : root + 2] = xy
-    world.qpos[0, root + 3 : root + 7] = [math.cos(0.5 * yaw_rad), 0.0, 0.0, math.sin(0.5 * yaw_rad)]
-    world.qvel[0] = 0.0
-    world.batch.forward(np.array([0]))
-
-
 def _hold_people(env: WarehouseNavBatch, monkeypatch, xy: np.ndarray) -> None:
     """Put the people at ``xy`` (P, 2) and keep them there: their simulation no longer steps."""
     people = env.worlds[0].people
@@ -65,18 +56,13 @@ def _summary(env: WarehouseNavBatch) -> dict:
     raise AssertionError("the episode did not end")
 
 
-@pytest.fixture(scope="module")
-def corridor(open_corridor, robot):
-    from warehouse_mj.layout import PRESETS, generate_layout
-
-    return open_corridor(generate_layout(PRESETS["medium"], 0, robot, preset="medium"), 5.0)
-
-
-def test_a_person_standing_ahead_gives_the_distance_from_the_chassis_to_their_surface(corridor, robot, monkeypatch):
+def test_a_person_standing_ahead_gives_the_distance_from_the_chassis_to_their_surface(
+    corridor, robot, monkeypatch, place_robot
+):
     start, end = corridor
     ahead = (end - start) / np.linalg.norm(end - start)
     env = _env(people=2)
-    _stand_robot(env, start, math.atan2(ahead[1], ahead[0]))
+    place_robot(env, start, math.atan2(ahead[1], ahead[0]))
     # the near person 2 m ahead on the robot's axis, the other farther behind
     _hold_people(env, monkeypatch, np.array([start + 2.0 * ahead, start - 3.0 * ahead]))
     radius_m = env.worlds[0].people_cfg.radius_m
@@ -89,11 +75,11 @@ def test_a_person_standing_ahead_gives_the_distance_from_the_chassis_to_their_su
     assert env.person_clearance_m[0] == pytest.approx(expected_m, abs=2e-3)
 
 
-def test_a_person_beyond_the_cutoff_reads_the_cutoff_meaning_at_least_that(corridor, monkeypatch):
+def test_a_person_beyond_the_cutoff_reads_the_cutoff_meaning_at_least_that(corridor, monkeypatch, place_robot):
     start, end = corridor
     ahead = (end - start) / np.linalg.norm(end - start)
     env = _env(people=1)
-    _stand_robot(env, start, 0.0)
+    place_robot(env, start, 0.0)
     _hold_people(env, monkeypatch, (start + (CUTOFF_M + 3.0) * ahead)[None])
     summary = _summary(env)
     assert summary["min_person_clearance_m"] == CUTOFF_M
