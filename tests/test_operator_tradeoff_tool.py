@@ -87,6 +87,30 @@ def test_one_point_per_folder_with_the_summary_s_numbers(evaluations, tmp_path):
             assert point[key] == pytest.approx(row[key])
             assert point[key][0] <= point[key.removesuffix("_ci")] <= point[key][1]
     assert written[0]["transit_time_s"] < written[1]["transit_time_s"]  # the careful one is slower
+    # paired on the same seeded episodes: careful minus brisk, episode by episode
+    assert "paired" not in written[0]
+    paired = written[1]["paired"]
+    assert paired["against"] == str(evaluations["brisk"]) and paired["episodes"] == 4
+    brisk, careful = (
+        {r["episode"]: r for r in read_episodes(evaluations[n] / EPISODES_FILE)} for n in ("brisk", "careful")
+    )
+    both = [e for e in brisk if brisk[e]["outcome"] == careful[e]["outcome"] == "success"]
+    transit = paired["transit_time_s"]
+    assert transit["episodes"] == len(both) > 0
+    assert transit["mean"] == pytest.approx(np.mean([careful[e]["time_s"] - brisk[e]["time_s"] for e in both]))
+    assert transit["mean"] > 0 and transit["ci"][0] <= transit["mean"] <= transit["ci"][1]
+    assert paired["min_person_clearance_m"]["episodes"] == 4 and paired["collision_rate"]["episodes"] == 4
+
+
+def test_folders_without_shared_episodes_cannot_be_paired(evaluations, tmp_path):
+    other = tmp_path / "other_seed"
+    other.mkdir()
+    records = read_episodes(evaluations["careful"] / EPISODES_FILE)
+    (other / EPISODES_FILE).write_text("".join(json.dumps({**r, "seed": 99}) + "\n" for r in records))
+    out = tmp_path / "out.png"
+    result = _tool(evaluations["brisk"], other, "--out", out)
+    assert result.returncode == 2 and "nothing to pair" in result.stderr and result.stderr.count("\n") == 1
+    assert not out.exists()
 
 
 def test_labels_and_a_density_chosen_from_several(evaluations, tmp_path):

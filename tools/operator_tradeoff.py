@@ -15,6 +15,12 @@ episodes without people do not count in its mean (see ``summarize``).
     .venv/bin/python tools/operator_tradeoff.py EVAL_DIR [EVAL_DIR ...] --out PATH.png [--density high]
         [--labels A,B,C]
 
+Every point after the first also carries ``paired``: its per-episode differences from the first
+folder on the episodes both ran (the same seeded episode set), each a mean with a 95% bootstrap
+interval: transit time on the episodes both finished, least clearance to people where both
+recorded one, and collisions. Paired, a preset's effect is measured on the same episodes rather
+than read off two overlapping intervals.
+
 Writes PATH.png and PATH.json (the points) atomically, and prints one JSON line per point.
 """
 
@@ -26,7 +32,7 @@ import sys
 from pathlib import Path
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.evaluation.metrics import near_miss_preset_of, summarize
+from warehouse_mj.evaluation.metrics import bootstrap_interval, near_miss_preset_of, summarize
 from warehouse_mj.evaluation.report import pyplot, save_png
 from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
 from warehouse_mj.fileio import write_text_atomic
@@ -80,6 +86,41 @@ def tradeoff_point(folder: Path, records: list[dict], density: str | None) -> di
     }
 
 
+def _episode_key(record: dict) -> tuple:
+    return (record["layout_seed"], record["seed"], record["episode"])
+
+
+def _mean_and_ci(values: list[float]) -> dict | None:
+    if not values:
+        return None
+    low, high = bootstrap_interval(values)
+    return {"mean": sum(values) / len(values), "ci": [low, high], "episodes": len(values)}
+
+
+def paired_differences(records: list[dict], baseline: list[dict], density: str) -> dict:
+    """Per-episode differences ``records`` minus ``baseline`` at ``density``, on the episodes both ran."""
+    ours = {_episode_key(r): r for r in records if r["density"] == density}
+    theirs = {_episode_key(r): r for r in baseline if r["density"] == density}
+    shared = sorted(set(ours) & set(theirs))
+    if not shared:
+        raise UserError(f"no episode at density {density} is shared with the first folder, so nothing to pair")
+    pairs = [(ours[k], theirs[k]) for k in shared]
+    finished = [(a, b) for a, b in pairs if a["outcome"] == b["outcome"] == "success"]
+    cleared = [
+        (a, b) for a, b in pairs if None not in (a.get("min_person_clearance_m"), b.get("min_person_clearance_m"))
+    ]
+    return {
+        "episodes": len(shared),
+        "transit_time_s": _mean_and_ci([a["time_s"] - b["time_s"] for a, b in finished]),
+        "min_person_clearance_m": _mean_and_ci(
+            [a["min_person_clearance_m"] - b["min_person_clearance_m"] for a, b in cleared]
+        ),
+        "collision_rate": _mean_and_ci(
+            [float(a["outcome"] == "collision") - float(b["outcome"] == "collision") for a, b in pairs]
+        ),
+    }
+
+
 def plot(points: list[dict], path: Path) -> None:
     """Clearance to people (y) against transit time (x), each point with both intervals, named in the legend."""
     plt = pyplot()
@@ -123,7 +164,10 @@ def run(folders: list[Path], out: Path, density: str | None, labels: str | None)
     if out.suffix.lower() != ".png":
         raise UserError(f"--out must name a .png file, got {out}")
     names = _labels(labels, len(folders))
-    points = [tradeoff_point(folder, folder_records(folder), density) for folder in folders]
+    records = [folder_records(folder) for folder in folders]
+    points = [tradeoff_point(folder, mine, density) for folder, mine in zip(folders, records, strict=True)]
+    for point, mine in zip(points[1:], records[1:], strict=True):
+        point["paired"] = {"against": points[0]["folder"], **paired_differences(mine, records[0], point["density"])}
     if names is not None:
         for point, name in zip(points, names, strict=True):
             point["label"] = name
