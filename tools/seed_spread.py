@@ -24,22 +24,13 @@ from typing import Any
 
 from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
-from warehouse_mj.fileio import write_text_atomic
+from warehouse_mj.fileio import read_json, write_text_atomic
 
 FIGURES = (  # summary key, column title, percent?
     ("success_rate", "success %", True),
     ("collision_rate", "collision %", True),
     ("near_misses_per_episode", "near-misses / ep", False),
 )
-
-
-def _read_json(path: Path, what: str) -> Any:
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise UserError(f"{path}: no {what}") from None
-    except (OSError, ValueError) as exc:
-        raise UserError(f"{path}: unreadable {what} ({one_line(exc)})") from None
 
 
 def seed_row(folder: Path, density: str, randomization: str, people: str) -> dict[str, Any]:
@@ -54,13 +45,13 @@ def seed_row(folder: Path, density: str, randomization: str, people: str) -> dic
     if policy.suffix not in (".onnx", ".pt"):
         raise UserError(f"{folder}: its policy {str(policy)!r} is not a trained run's file")
     run = policy.parent
-    settings = _read_json(run / "settings.json", "training run settings (settings.json) beside the policy")
+    settings = read_json(run / "settings.json", "training run settings (settings.json) beside the policy")
     if not isinstance(settings, dict) or "preset" not in settings or "seed" not in settings:
         raise UserError(f"{run / 'settings.json'}: not a training run's settings")
     checkpoint = policy.name
     if policy.name == "best.onnx" and (run / "selection.json").is_file():
-        checkpoint = str(_read_json(run / "selection.json", "checkpoint selection").get("best", policy.name))
-    rows = _read_json(folder / "summary.json", "evaluation summary (summary.json)")
+        checkpoint = str(read_json(run / "selection.json", "checkpoint selection").get("best", policy.name))
+    rows = read_json(folder / "summary.json", "evaluation summary (summary.json)")
     found = [
         row
         for row in (rows.get("rows", []) if isinstance(rows, dict) else [])

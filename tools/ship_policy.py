@@ -40,8 +40,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from warehouse_mj.errors import UserError, one_line
-from warehouse_mj.fileio import write_text_atomic
+from warehouse_mj.errors import UserError
+from warehouse_mj.fileio import read_json, write_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
 POLICIES_DIR = ROOT / "training" / "policies"
@@ -57,16 +57,6 @@ _DDPG_MODEL = re.compile(r"^model_(\d+)\.zip$")
 
 
 # ----- reading the run --------------------------------------------------------------------------
-def read_json(path: Path, what: str) -> Any:
-    """A JSON file's content; one-line UserError naming ``what`` when it is missing or unreadable."""
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise UserError(f"no {what} at {path}") from None
-    except (OSError, ValueError) as exc:
-        raise UserError(f"{path} is not a readable {what}: {one_line(exc, 120)}") from None
-
-
 def progress_lines(run_dir: Path) -> list[dict]:
     """The run's progress.jsonl lines (whole lines only: a killed run may have torn its last one)."""
     from warehouse_mj_train.runlog import PROGRESS_FILE, read_progress

@@ -1,13 +1,19 @@
-"""Atomic file output: an interrupted command leaves either the old file or the new one."""
+"""Files in and out: atomic output, and JSON input whose failures are one-line errors.
+
+An interrupted command leaves either the old file or the new one, never half of one.
+"""
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import BinaryIO
+from typing import Any, BinaryIO
+
+from warehouse_mj.errors import UserError, one_line
 
 
 def _default_mode() -> int:
@@ -50,3 +56,13 @@ def write_bytes_atomic(path: Path, data: bytes) -> None:
 def write_text_atomic(path: Path, text: str) -> None:
     """Write UTF-8 ``text`` to ``path`` atomically."""
     write_bytes_atomic(path, text.encode("utf-8"))
+
+
+def read_json(path: Path, what: str) -> Any:
+    """A JSON file's content; one-line UserError naming ``what`` when it is missing or unreadable."""
+    try:
+        return json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise UserError(f"no {what} at {path}") from None
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{path} is not a readable {what}: {one_line(exc, 120)}") from None
