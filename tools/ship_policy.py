@@ -33,7 +33,6 @@ import os
 import re
 import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -149,10 +148,10 @@ def commit_of(
     run's ``run_info.json`` (runs record it since stop 11; later stretches' commits, where they
     differ, are listed as ``resumed_on``); then a ``commit`` in settings.json.
     """
+    from warehouse_mj_train.runlog import read_run_info, source_commit
+
     recorded = run_commit or settings.get("commit")
     if not run_commit and run_dir is not None:
-        from warehouse_mj_train.runlog import read_run_info
-
         shas = [s.get("sha") for s in read_run_info(run_dir)["stretches"] if isinstance(s, dict)]
         shas = [sha for sha in shas if isinstance(sha, str) and sha]
         if shas:
@@ -162,22 +161,8 @@ def commit_of(
         if not all(c in "0123456789abcdef" for c in recorded.lower()) or not 7 <= len(recorded) <= 40:
             raise UserError(f"--run-commit {recorded!r}: not a git commit id (7 to 40 hex digits)")
         return {"sha": recorded, "kind": "run"}
-    try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = bool(
-            subprocess.run(
-                ["git", "status", "--porcelain", "--untracked-files=no"],
-                cwd=ROOT,
-                capture_output=True,
-                text=True,
-                check=True,
-            ).stdout.strip()
-        )
-    except (OSError, subprocess.CalledProcessError):
-        return {"sha": "unknown", "kind": "shipping", "dirty": None}
-    return {"sha": sha, "kind": "shipping", "dirty": dirty}
+    here = source_commit()  # the one git probe, shared with the trainers' run_info.json
+    return {"sha": (here["sha"] or "unknown")[:7], "kind": "shipping", "dirty": here["dirty"]}
 
 
 # ----- the evaluation ---------------------------------------------------------------------------
