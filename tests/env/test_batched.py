@@ -7,6 +7,7 @@ import pytest
 
 from warehouse_mj.bench import pursuit_actions
 from warehouse_mj.env import EnvConfig, WarehouseNavBatch
+from warehouse_mj.env.config import DEFAULT_REWARD_WEIGHTS
 from warehouse_mj.errors import UserError
 
 
@@ -247,3 +248,10 @@ def test_several_layouts_share_the_batch():
 def _reset(env: WarehouseNavBatch) -> WarehouseNavBatch:
     env.reset()
     return env
+
+
+def test_a_preset_changes_only_the_reward_terms_it_names():
+    config = EnvConfig.from_dict({"reward_weights": {"collision": -30.0, "time": 0}})
+    assert config.reward_weights["collision"] == -30.0 and config.reward_weights["time"] == 0
+    for name in ("progress", "success"):
+        assert config.reward_weights[name] == DEFAULT_REWARD_WEIGHTS[name]

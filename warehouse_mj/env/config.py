@@ -70,6 +70,9 @@ class EnvConfig:
         values = dict(values)
         if "layout_seeds" in values and isinstance(values["layout_seeds"], list | tuple):
             values["layout_seeds"] = tuple(values["layout_seeds"])
+        if isinstance(values.get("reward_weights"), dict):
+            # A preset names the terms it changes; the others keep their defaults (set one to 0 to drop it).
+            values["reward_weights"] = {**DEFAULT_REWARD_WEIGHTS, **values["reward_weights"]}
         config = cls(**values)
         config.validate(source)
         return config
