@@ -32,7 +32,7 @@ import sys
 from pathlib import Path
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.evaluation.metrics import bootstrap_interval, near_miss_preset_of, summarize
+from warehouse_mj.evaluation.metrics import mean_difference, near_miss_preset_of, paired_episodes, summarize
 from warehouse_mj.evaluation.report import pyplot, save_png
 from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
 from warehouse_mj.fileio import write_text_atomic
@@ -86,36 +86,24 @@ def tradeoff_point(folder: Path, records: list[dict], density: str | None) -> di
     }
 
 
-def _episode_key(record: dict) -> tuple:
-    return (record["layout_seed"], record["seed"], record["episode"])
-
-
-def _mean_and_ci(values: list[float]) -> dict | None:
-    if not values:
-        return None
-    low, high = bootstrap_interval(values)
-    return {"mean": sum(values) / len(values), "ci": [low, high], "episodes": len(values)}
-
-
 def paired_differences(records: list[dict], baseline: list[dict], density: str) -> dict:
     """Per-episode differences ``records`` minus ``baseline`` at ``density``, on the episodes both ran."""
-    ours = {_episode_key(r): r for r in records if r["density"] == density}
-    theirs = {_episode_key(r): r for r in baseline if r["density"] == density}
-    shared = sorted(set(ours) & set(theirs))
-    if not shared:
+    pairs = paired_episodes(
+        (r for r in records if r["density"] == density), (r for r in baseline if r["density"] == density)
+    )
+    if not pairs:
         raise UserError(f"no episode at density {density} is shared with the first folder, so nothing to pair")
-    pairs = [(ours[k], theirs[k]) for k in shared]
     finished = [(a, b) for a, b in pairs if a["outcome"] == b["outcome"] == "success"]
     cleared = [
         (a, b) for a, b in pairs if None not in (a.get("min_person_clearance_m"), b.get("min_person_clearance_m"))
     ]
     return {
-        "episodes": len(shared),
-        "transit_time_s": _mean_and_ci([a["time_s"] - b["time_s"] for a, b in finished]),
-        "min_person_clearance_m": _mean_and_ci(
+        "episodes": len(pairs),
+        "transit_time_s": mean_difference([a["time_s"] - b["time_s"] for a, b in finished]),
+        "min_person_clearance_m": mean_difference(
             [a["min_person_clearance_m"] - b["min_person_clearance_m"] for a, b in cleared]
         ),
-        "collision_rate": _mean_and_ci(
+        "collision_rate": mean_difference(
             [float(a["outcome"] == "collision") - float(b["outcome"] == "collision") for a, b in pairs]
         ),
     }

@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.evaluation.metrics import bootstrap_interval
+from warehouse_mj.evaluation.metrics import mean_difference, paired_episodes
 from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
 from warehouse_mj.fileio import write_text_atomic
 
@@ -173,36 +173,35 @@ def transfer(rows: list[dict], policies: list[str]) -> list[str]:
 
 def paired_differences(folders: list[Path], near_miss: str) -> list[str]:
     """Per-episode differences near_miss - other at high density, nominal, mixed people, on shared episodes."""
-    outcomes: dict[str, dict[tuple, tuple[float, float]]] = {}
+    records_of: dict[str, list[dict]] = {}
     for folder in folders:
         path = folder / EPISODES_FILE
         if not path.is_file():
             raise UserError(f"--paired {folder}: no {EPISODES_FILE} there")
         for record in read_episodes(path):
             key = (record["density"], record["randomization_preset"], record.get("people_behaviour", "oblivious"))
-            if key != ("high", "nominal", "mixed"):
-                continue
-            episode = (record["layout_seed"], record["seed"], record["episode"])
-            collided = 1.0 if record["outcome"] == "collision" else 0.0
-            outcomes.setdefault(record["policy"], {})[episode] = (collided, float(record["near_misses"]))
-    ours = outcomes.get(near_miss)
+            if key == ("high", "nominal", "mixed"):
+                records_of.setdefault(record["policy"], []).append(record)
+    ours = records_of.get(near_miss)
     if not ours:
         raise UserError(f"--paired: no high-density nominal episodes of {near_miss} in the folders")
     lines = [
         f"| {near_miss} minus | Paired episodes | Collision (points) | Near-misses / episode |",
         "|---|---|---|---|",
     ]
-    for other, theirs in sorted(outcomes.items()):
-        shared = sorted(set(ours) & set(theirs))
-        if other == near_miss or not shared:
+    for other, theirs in sorted(records_of.items()):
+        pairs = paired_episodes(ours, theirs)
+        if other == near_miss or not pairs:
             continue
-        collision = [100 * (ours[e][0] - theirs[e][0]) for e in shared]
-        near_misses = [ours[e][1] - theirs[e][1] for e in shared]
+        collision = mean_difference(
+            [100 * (float(a["outcome"] == "collision") - float(b["outcome"] == "collision")) for a, b in pairs]
+        )
+        near_misses = mean_difference([float(a["near_misses"]) - float(b["near_misses"]) for a, b in pairs])
         cells = []
-        for values, digits in ((collision, 1), (near_misses, 2)):
-            low, high = bootstrap_interval(values)
-            cells.append(f"{sum(values) / len(values):+.{digits}f} [{low:+.{digits}f}, {high:+.{digits}f}]")
-        lines.append(f"| {other} | {len(shared)} | {cells[0]} | {cells[1]} |")
+        for difference, digits in ((collision, 1), (near_misses, 2)):
+            low, high = difference["ci"]
+            cells.append(f"{difference['mean']:+.{digits}f} [{low:+.{digits}f}, {high:+.{digits}f}]")
+        lines.append(f"| {other} | {len(pairs)} | {cells[0]} | {cells[1]} |")
     return lines
 
 

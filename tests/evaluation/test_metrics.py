@@ -15,7 +15,9 @@ from warehouse_mj.evaluation.metrics import (
     bootstrap_interval,
     heading_oscillations,
     mean_abs_yaw_accel_radps2,
+    mean_difference,
     near_miss_entries,
+    paired_episodes,
     path_length_m,
     summarize,
     wilson_interval,
@@ -168,3 +170,24 @@ def test_rows_without_any_clearance_to_people_say_none():
         assert row["mean_min_person_clearance_m"] is None and row["mean_min_person_clearance_m_ci"] is None
         assert row["min_person_clearance_episodes"] == 0
     assert all(line.endswith("| - |") for line in table_markdown(rows).splitlines() if line.startswith("| dwa |"))
+
+
+def _episode(layout_seed: int, episode: int, outcome: str) -> dict:
+    return {"layout_seed": layout_seed, "seed": 0, "episode": episode, "outcome": outcome}
+
+
+def test_paired_episodes_match_the_same_seeded_episode_whatever_the_order():
+    ours = [_episode(1, 2, "success"), _episode(1, 0, "collision"), _episode(2, 0, "success")]
+    theirs = [_episode(2, 0, "collision"), _episode(1, 0, "success"), _episode(3, 0, "success")]
+    pairs = paired_episodes(ours, theirs)
+    assert [(a["layout_seed"], a["episode"]) for a, _ in pairs] == [(1, 0), (2, 0)]
+    assert [(a["outcome"], b["outcome"]) for a, b in pairs] == [("collision", "success"), ("success", "collision")]
+    assert paired_episodes(ours, []) == []
+
+
+def test_mean_difference_has_its_interval_around_the_mean():
+    assert mean_difference([]) is None
+    difference = mean_difference([1.0, 0.0, 1.0, 1.0])
+    assert difference["mean"] == pytest.approx(0.75) and difference["episodes"] == 4
+    low, high = difference["ci"]
+    assert 0.0 <= low <= 0.75 <= high <= 1.0

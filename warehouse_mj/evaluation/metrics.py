@@ -75,6 +75,31 @@ def bootstrap_interval(values: Sequence[float], resamples: int = BOOTSTRAP_RESAM
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
+def episode_key(record: dict) -> tuple[int, int, int]:
+    """The seeded episode a record ran: (layout seed, evaluation seed, episode index)."""
+    return (record["layout_seed"], record["seed"], record["episode"])
+
+
+def paired_episodes(ours: Iterable[dict], theirs: Iterable[dict]) -> list[tuple[dict, dict]]:
+    """The records of the episodes both evaluations ran, matched one to one, in episode order.
+
+    Two policies on the same seeded episode meet the same layout, start, goal and traffic, so a
+    per-episode difference cancels the episode's difficulty: its interval is tighter than two
+    separate intervals compared by eye.
+    """
+    mine = {episode_key(record): record for record in ours}
+    other = {episode_key(record): record for record in theirs}
+    return [(mine[key], other[key]) for key in sorted(set(mine) & set(other))]
+
+
+def mean_difference(differences: Sequence[float]) -> dict | None:
+    """The mean of paired differences with its 95% bootstrap interval and count; None without any."""
+    if not differences:
+        return None
+    low, high = bootstrap_interval(differences)
+    return {"mean": float(np.mean(differences)), "ci": [low, high], "episodes": len(differences)}
+
+
 def near_miss_entries(clearance_m: Sequence[float], collided: Sequence[bool], config: NearMissConfig) -> int:
     """Near-miss events of one clearance series: entries below the threshold that end without collision."""
     events = NearMissEvents(1, config)
