@@ -61,10 +61,11 @@ class NearMissPPO(PPO):
         if near_miss_mode not in MODES:
             raise ValueError(f"near_miss_mode must be one of {', '.join(MODES)}, got {near_miss_mode!r}")
         self.near_miss_mode = near_miss_mode
-        self.schedule = LambdaSchedule(**(lambda_schedule or {}))
+        # not ``self.schedule``: rsl-rl's PPO keeps its learning-rate schedule ("adaptive") under that name
+        self.lambda_schedule = LambdaSchedule(**(lambda_schedule or {}))
         shape = (storage.num_transitions_per_env, storage.num_envs, 1)
         self.penalties = torch.zeros(shape, device=self.device)  # P_t as delivered, per transition
-        self.near_miss_lambda = self.schedule.value  # the lambda the last advantage used
+        self.near_miss_lambda = self.lambda_schedule.value  # the lambda the last advantage used
         self.penalty_critic: MLPModel | None = None
         if near_miss_mode == "gae":
             self.penalty_critic = _fresh_copy(critic).to(self.device)
@@ -105,7 +106,7 @@ class NearMissPPO(PPO):
         if self.penalty_critic is not None:
             self.penalty_rewards[step, :, 0] = penalty_target
             self.penalty_values[step] = self._penalty_value
-        self.schedule.record(extras.get("finished_success", ()))
+        self.lambda_schedule.record(extras.get("finished_success", ()))
         # rsl-rl would add its own pre-step bootstrap for "time_outs": done above, so leave it out
         super().process_env_step(obs, rewards, dones, {k: v for k, v in extras.items() if k != "time_outs"})
 
@@ -119,7 +120,7 @@ class NearMissPPO(PPO):
         finally:
             self.normalize_advantage_per_mini_batch = not normalize_whole_batch
         st = self.storage
-        self.near_miss_lambda = self.schedule.advance()
+        self.near_miss_lambda = self.lambda_schedule.advance()
         if self.near_miss_mode == "step":
             st.advantages = st.advantages - self.near_miss_lambda * self.penalties
         elif self.near_miss_mode == "gae":
@@ -181,7 +182,7 @@ class NearMissPPO(PPO):
     def save(self) -> dict:
         """rsl-rl's state plus the lambda schedule (plain data) and the penalty critic."""
         saved = super().save()
-        saved["near_miss_state"] = {"mode": self.near_miss_mode, "schedule": self.schedule.state_dict()}
+        saved["near_miss_state"] = {"mode": self.near_miss_mode, "schedule": self.lambda_schedule.state_dict()}
         if self.penalty_critic is not None:
             saved["penalty_critic_state_dict"] = self.penalty_critic.state_dict()
             saved["penalty_optimizer_state_dict"] = self.penalty_optimizer.state_dict()
@@ -196,8 +197,8 @@ class NearMissPPO(PPO):
                 raise ValueError(
                     f"checkpoint was trained in near-miss mode {state['mode']!r}, not {self.near_miss_mode!r}"
                 )
-            self.schedule.load_state_dict(state["schedule"])
-            self.near_miss_lambda = self.schedule.value
+            self.lambda_schedule.load_state_dict(state["schedule"])
+            self.near_miss_lambda = self.lambda_schedule.value
         if self.penalty_critic is not None and "penalty_critic_state_dict" in loaded_dict:
             self.penalty_critic.load_state_dict(loaded_dict["penalty_critic_state_dict"], strict=strict)
             self.penalty_optimizer.load_state_dict(loaded_dict["penalty_optimizer_state_dict"])

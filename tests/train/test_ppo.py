@@ -166,17 +166,31 @@ def test_time_outs_bootstrap_from_the_final_observation_and_faults_from_the_curr
 
 def test_the_schedule_state_is_saved_and_restored():
     alg = _algorithm("gae", 0.0)
-    alg.schedule = LambdaSchedule(0.0, 1.0, (0.5,), window=2, max_step=0.25)
-    alg.schedule.record([True, True])
-    alg.schedule.advance()
+    alg.lambda_schedule = LambdaSchedule(0.0, 1.0, (0.5,), window=2, max_step=0.25)
+    alg.lambda_schedule.record([True, True])
+    alg.lambda_schedule.advance()
     saved = alg.save()
     other = _algorithm("gae", 0.0)
-    other.schedule = LambdaSchedule(0.0, 1.0, (0.5,), window=2, max_step=0.25)
+    other.lambda_schedule = LambdaSchedule(0.0, 1.0, (0.5,), window=2, max_step=0.25)
     other.load(saved)
-    assert other.schedule.state_dict() == alg.schedule.state_dict()
+    assert other.lambda_schedule.state_dict() == alg.lambda_schedule.state_dict()
     assert other.near_miss_lambda == 0.25
     with pytest.raises(ValueError, match="mode"):
         _algorithm("step").load(saved)
+
+
+@pytest.mark.parametrize(("desired_kl", "moves"), [(1e-9, "down"), (10.0, "up")])
+def test_the_adaptive_learning_rate_follows_desired_kl(desired_kl, moves):
+    """rsl-rl adapts the step size to the KL only while ``schedule == "adaptive"``: the lambda schedule
+    must not take that attribute's name (it did, and every run trained at a fixed learning rate)."""
+    alg = _algorithm("step", 0.2, schedule="adaptive", desired_kl=desired_kl, learning_rate=1e-3)
+    assert alg.schedule == "adaptive"
+    last_obs = _rollout(alg, torch.rand(T, N, generator=torch.Generator().manual_seed(5)))
+    with torch.inference_mode():
+        alg.compute_returns(last_obs)
+    alg.update()
+    assert alg.learning_rate < 1e-3 if moves == "down" else alg.learning_rate > 1e-3
+    assert alg.optimizer.param_groups[0]["lr"] == alg.learning_rate
 
 
 def test_the_lambda_schedule_rises_with_success_and_never_falls():
