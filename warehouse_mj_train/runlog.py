@@ -3,8 +3,10 @@
 Each figure is logged under its own name, as MuJoCo Playground logs reward terms one by one:
 ``episode/success``, ``episode/collision``, ``episode/timeout`` and ``episode/near_misses`` (this
 iteration's finished episodes), ``rolling/*`` (the last 200, with the collision rate split by
-what was hit, ``rolling/collision_person`` ..., and ``rolling/collision_moving``), ``near_miss/lambda`` and
-``near_miss/mean_penalty``, ``loss/*`` (rsl-rl's), ``time/*`` and ``perf/env_steps_per_s``.
+what was hit, ``rolling/collision_person`` ..., and ``rolling/collision_moving``),
+``near_miss/lambda`` and ``near_miss/mean_penalty``, ``ppo/learning_rate`` (the step size that
+rsl-rl's adaptive schedule moves with the KL), ``loss/*`` (rsl-rl's), ``time/*`` and
+``perf/env_steps_per_s``.
 ``progress.jsonl`` holds the same per iteration with the wall-clock minutes and env steps so far,
 the data of a learning curve; each line is flushed as it is written, so a killed run keeps them.
 The DDPG baseline (``warehouse_mj_train.ddpg``) writes its own figures through ``RunLogger.write``,
@@ -164,6 +166,7 @@ class RunLogger:
             **{f"rolling/{k}": v for k, v in rolling.items() if k.startswith("collision_")},
             "near_miss/lambda": stats.near_miss_lambda,
             "near_miss/mean_penalty": stats.mean_penalty,
+            "ppo/learning_rate": stats.learning_rate,
             "time/env_step_s": stats.env_step_s,
             "time/collect_s": stats.collect_s,
             "time/update_s": stats.update_s,

@@ -62,6 +62,7 @@ class IterationStats:
     near_misses: float
     near_miss_lambda: float
     mean_penalty: float
+    learning_rate: float  # PPO's step size after the update (rsl-rl's adaptive schedule moves it with the KL)
     losses: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -167,6 +168,7 @@ class Trainer:
             near_misses=float(np.mean([e["near_misses"] for e in finished])) if count else math.nan,
             near_miss_lambda=float(losses.pop("near_miss_lambda")),
             mean_penalty=float(losses.pop("near_miss_penalty")),
+            learning_rate=float(alg.learning_rate),
             losses=losses,
         )
 
