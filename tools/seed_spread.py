@@ -16,7 +16,6 @@ Writes the Markdown file and a ``.json`` beside it, atomically; bad input is one
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from pathlib import Path
@@ -24,7 +23,7 @@ from typing import Any
 
 from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
-from warehouse_mj.fileio import read_json, write_text_atomic
+from warehouse_mj.fileio import check_markdown_path, read_json, write_markdown_with_json
 
 FIGURES = (  # summary key, column title, percent?
     ("success_rate", "success %", True),
@@ -134,16 +133,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, required=True, help="the Markdown file (a .json is written beside it)")
     args = parser.parse_args(argv)
     try:
-        if args.out.suffix != ".md":
-            raise UserError(f"--out {args.out}: give a .md file (the .json goes beside it)")
+        check_markdown_path(args.out)
         rows = [seed_row(folder, args.density, args.randomization, args.people) for folder in args.folders]
         presets = spread(rows)
         text = markdown(rows, presets, args.density)
         document = {"density": args.density, "randomization": args.randomization, "people": args.people}
-        write_text_atomic(
-            args.out.with_suffix(".json"), json.dumps({**document, "seeds": rows, "spread": presets}, indent=1) + "\n"
-        )
-        write_text_atomic(args.out, text)
+        write_markdown_with_json(args.out, text, {**document, "seeds": rows, "spread": presets})
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

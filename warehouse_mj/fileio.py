@@ -66,3 +66,19 @@ def read_json(path: Path, what: str) -> Any:
         raise UserError(f"no {what} at {path}") from None
     except (OSError, ValueError) as exc:
         raise UserError(f"{path} is not a readable {what}: {one_line(exc, 120)}") from None
+
+
+def check_markdown_path(path: Path, option: str = "--out") -> None:
+    """One-line UserError unless ``path`` names a .md file (a report's .json goes beside it)."""
+    if Path(path).suffix != ".md":
+        raise UserError(f"{option} {path}: give a .md file (the .json goes beside it)")
+
+
+def write_markdown_with_json(path: Path, text: str, document: Any) -> None:
+    """A report as Markdown at ``path`` and its figures as ``path`` with .json, each written atomically.
+
+    The JSON goes first: a reader who finds the table also finds the figures behind it.
+    """
+    check_markdown_path(path)
+    write_text_atomic(Path(path).with_suffix(".json"), json.dumps(document, indent=1) + "\n")
+    write_text_atomic(path, text)
