@@ -159,7 +159,10 @@ def markdown(rows: list[dict[str, Any]], plateau_from: int) -> str:
     ]
     for index, row in enumerate(rows):
         best, last = row["best"], row["last"]
-        changed = "the reference" if index == 0 else ("; ".join(f"`{c}`" for c in row["changes"]) or "nothing")
+        same_budget = row["iterations_budget"] == rows[0]["iterations_budget"]
+        unchanged = "no setting (the commits differ)" if same_budget else "the budget only"
+        changes = "; ".join(f"`{c}`" for c in row["changes"]) or unchanged
+        changed = "the reference" if index == 0 else changes
         budget = row["iterations_budget"]
         iterations = f"{row['iterations_trained']}" + (
             f" of {budget}" if budget is not None and budget != row["iterations_trained"] else ""
