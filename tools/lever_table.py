@@ -37,6 +37,7 @@ from typing import Any
 
 from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.fileio import check_markdown_path, read_json, write_markdown_with_json
+from warehouse_mj_train.runlog import PROGRESS_FILE, read_progress, read_run_info
 
 # settings that name or describe a run, or set its budget (its own column), not what it learns with
 NOT_A_LEVER = ("description", "preset", "iterations")
@@ -73,21 +74,16 @@ def changes_against(settings: Mapping[str, Any], reference: Mapping[str, Any]) -
 
 
 def _progress(run: Path) -> list[dict[str, Any]]:
-    path = run / "progress.jsonl"
-    try:
-        rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-    except OSError as exc:
-        raise UserError(f"{path}: cannot read the training log ({exc.strerror or one_line(exc)})") from None
-    except ValueError:
-        raise UserError(f"{path}: not a training log (a line is not JSON)") from None
+    """The run's training log (``runlog.read_progress``: whole lines only); one-line error if it is empty."""
+    rows = read_progress(run / PROGRESS_FILE)
     if not rows or "iteration" not in rows[-1]:
-        raise UserError(f"{path}: an empty training log")
+        raise UserError(f"{run / PROGRESS_FILE}: no training log there (or an empty one)")
     return rows
 
 
 def _commits(run: Path) -> list[str]:
-    info = read_json(run / "run_info.json", "run facts (run_info.json)") if (run / "run_info.json").is_file() else {}
-    stretches = info.get("stretches", []) if isinstance(info, dict) else []
+    """The commit of each training stretch, from ``RUN/run_info.json`` (none for older runs)."""
+    stretches = [s for s in read_run_info(run)["stretches"] if isinstance(s, dict)]
     return [str(s.get("sha", "unknown"))[:7] + ("-dirty" if s.get("dirty") else "") for s in stretches]
 
 
