@@ -85,3 +85,20 @@ def test_a_sweep_on_other_episodes_or_a_missing_sweep_is_one_line_and_exit_2(tmp
     assert result.returncode == 2 and "selection.json" in result.stderr and "Traceback" not in result.stderr
     result = _run(str(reference), str(reference), "--out", str(tmp_path / "levers.txt"))
     assert result.returncode == 2 and "give a .md file" in result.stderr
+
+
+def test_a_sweep_or_log_that_lacks_a_figure_names_its_file(tmp_path):
+    reference = _training_run(tmp_path, "reference", SETTINGS, {200: 0.5, 400: 0.6})
+    torn = _training_run(tmp_path, "torn", SETTINGS, {200: 0.5, 400: 0.7})
+    sweep = json.loads((torn / "selection.json").read_text())
+    del sweep["checkpoints"][0]["success_rate"]
+    (torn / "selection.json").write_text(json.dumps(sweep))
+    out = tmp_path / "levers.md"
+    result = _run(str(reference), str(torn), "--out", str(out))
+    assert result.returncode == 2 and not out.exists(), result.stderr
+    assert f"{torn / 'selection.json'}: a measured checkpoint lacks success_rate" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    (reference / "progress.jsonl").write_text(json.dumps({"iteration": "many"}) + "\n")
+    result = _run(str(reference), str(torn), "--out", str(out))
+    assert result.returncode == 2 and "progress.jsonl: no training log" in result.stderr
+    assert "Traceback" not in result.stderr

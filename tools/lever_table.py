@@ -41,6 +41,8 @@ from warehouse_mj_train.runlog import PROGRESS_FILE, read_progress, read_run_inf
 
 # settings that name or describe a run, or set its budget (its own column), not what it learns with
 NOT_A_LEVER = ("description", "preset", "iterations")
+# what the table reads of every measured checkpoint in selection.json
+CHECKPOINT_FIGURES = ("checkpoint", "iterations", "success_rate", "near_misses_per_episode")
 
 
 def flatten(settings: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -76,7 +78,7 @@ def changes_against(settings: Mapping[str, Any], reference: Mapping[str, Any]) -
 def _progress(run: Path) -> list[dict[str, Any]]:
     """The run's training log (``runlog.read_progress``: whole lines only); one-line error if it is empty."""
     rows = read_progress(run / PROGRESS_FILE)
-    if not rows or "iteration" not in rows[-1]:
+    if not rows or not isinstance(rows[-1].get("iteration"), int | float):
         raise UserError(f"{run / PROGRESS_FILE}: no training log there (or an empty one)")
     return rows
 
@@ -93,7 +95,12 @@ def lever_row(run: Path, plateau_from: int) -> dict[str, Any]:
     selection = read_json(run / "selection.json", "checkpoint sweep (selection.json, tools/select_checkpoint.py)")
     if not isinstance(settings, dict) or not isinstance(selection, dict):
         raise UserError(f"{run}: settings.json and selection.json must each hold a JSON object")
-    checkpoints = sorted(selection.get("checkpoints") or [], key=lambda c: c.get("iterations", 0))
+    checkpoints = selection.get("checkpoints") or []
+    for checkpoint in checkpoints:
+        missing = [k for k in CHECKPOINT_FIGURES if not isinstance(checkpoint, dict) or k not in checkpoint]
+        if missing:
+            raise UserError(f"{run / 'selection.json'}: a measured checkpoint lacks {', '.join(missing)}")
+    checkpoints = sorted(checkpoints, key=lambda c: c["iterations"])
     best = [c for c in checkpoints if c.get("checkpoint") == selection.get("best")]
     if not best:
         raise UserError(f"{run / 'selection.json'}: its best checkpoint is not among its measured ones")
@@ -202,9 +209,6 @@ def main(argv: list[str] | None = None) -> int:
         write_markdown_with_json(args.out, text, document)
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except (KeyError, TypeError) as exc:
-        print(f"error: a run's selection.json or progress.jsonl lacks a figure ({one_line(exc)})", file=sys.stderr)
         return 2
     except OSError as exc:
         print(f"error: cannot write {args.out}: {exc.strerror or one_line(exc)}", file=sys.stderr)

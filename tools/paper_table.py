@@ -190,8 +190,10 @@ def paired_differences(folders: list[Path], near_miss: str) -> list[str]:
         "|---|---|---|---|",
     ]
     for other, theirs in sorted(records_of.items()):
+        if other == near_miss:
+            continue
         pairs = paired_episodes(ours, theirs)
-        if other == near_miss or not pairs:
+        if not pairs:
             continue
         collision = mean_difference(
             [100 * (float(a["outcome"] == "collision") - float(b["outcome"] == "collision")) for a, b in pairs]
