@@ -47,6 +47,8 @@ TOP_LEVEL_KEYS = (
 # changes nothing in its fingerprint.
 RESUMABLE_CHANGES = ("iterations", "minutes", "checkpoint_minutes")
 ALGORITHM_CLASS = "warehouse_mj_train.ppo:NearMissPPO"
+# rsl-rl's learning-rate schedules: "adaptive" steers the step to ppo.desired_kl, "fixed" keeps learning_rate
+LEARNING_RATE_SCHEDULES = ("adaptive", "fixed")
 PPO_KEYS = (
     "num_learning_epochs",
     "num_mini_batches",
@@ -99,6 +101,7 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     unknown = sorted(set(out["ppo"]) - set(PPO_KEYS))
     if unknown:
         raise UserError(f"{source}: unknown ppo setting {unknown[0]!r}; known: {', '.join(PPO_KEYS)}")
+    check_step_size(out["ppo"], source)
     advantage = out["near_miss_advantage"]
     unknown = sorted(set(advantage) - {"mode", "lambda_schedule"})
     if unknown:
@@ -124,6 +127,25 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
             raise UserError(f"{source}: {key} needs a class_name (e.g. warehouse_mj_train.models:ScanModel)")
         fill_range_max(out[key], key, source)
     return out
+
+
+def check_step_size(ppo: Mapping[str, Any], source: str) -> None:
+    """Refuse a learning-rate schedule rsl-rl would silently read as fixed.
+
+    rsl-rl's PPO adapts its learning rate only when ``schedule`` is exactly "adaptive" (and
+    ``desired_kl`` is set); any other word, a typo included, trains at the fixed ``learning_rate``.
+    """
+    schedule = ppo.get("schedule", "adaptive")
+    if schedule not in LEARNING_RATE_SCHEDULES:
+        raise UserError(f"{source}: ppo.schedule must be one of {', '.join(LEARNING_RATE_SCHEDULES)}, got {schedule!r}")
+    if schedule == "adaptive" and "desired_kl" in ppo and ppo["desired_kl"] is None:
+        raise UserError(f"{source}: ppo.schedule adaptive needs ppo.desired_kl, the KL it steers the step to")
+    for key in ("learning_rate", "desired_kl"):
+        value = ppo.get(key)
+        if value is None and key == "desired_kl":
+            continue  # unused by the fixed schedule
+        if key in ppo and (isinstance(value, bool) or not isinstance(value, int | float) or value <= 0):
+            raise UserError(f"{source}: ppo.{key} must be a positive number, got {value!r}")
 
 
 def check_env(env_values: Mapping[str, Any], seed: int, source: str) -> None:

@@ -79,3 +79,24 @@ def test_the_people_behaviour_is_always_in_the_settings_and_the_fingerprint():
     assert fingerprint(default) != fingerprint(oblivious)
     with pytest.raises(UserError, match="unknown people behaviour 'sleepy'"):
         load_training_preset("near_miss", people="sleepy")
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"schedule": "adaptiv"}, "ppo.schedule must be one of adaptive, fixed, got 'adaptiv'"),
+        ({"learning_rate": 0}, "ppo.learning_rate must be a positive number, got 0"),
+        ({"desired_kl": "small"}, "ppo.desired_kl must be a positive number, got 'small'"),
+        ({"desired_kl": None}, "ppo.schedule adaptive needs ppo.desired_kl"),
+    ],
+)
+def test_a_step_size_rsl_rl_would_misread_is_refused(tmp_path, change, message):
+    """rsl-rl adapts the step only for schedule == "adaptive": a typo would silently train at a fixed rate."""
+    preset = yaml.safe_load((PRESETS_DIR / "near_miss.yaml").read_text())
+    preset["ppo"].update(change)
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(preset))
+    with pytest.raises(UserError, match=message):
+        load_training_preset(str(tmp_path / "bad.yaml"))
+    preset["ppo"].update({"schedule": "fixed", "desired_kl": None, "learning_rate": 1e-3})
+    (tmp_path / "fixed.yaml").write_text(yaml.safe_dump(preset))
+    assert load_training_preset(str(tmp_path / "fixed.yaml"))["ppo"]["schedule"] == "fixed"
