@@ -193,6 +193,17 @@ def test_the_adaptive_learning_rate_follows_desired_kl(desired_kl, moves):
     assert alg.optimizer.param_groups[0]["lr"] == alg.learning_rate
 
 
+def test_the_fixed_schedule_keeps_the_learning_rate_whatever_the_kl():
+    """The presets' ``schedule: fixed``: the step stays at ``learning_rate`` (what every run before
+    the name clash was fixed trained at)."""
+    alg = _algorithm("step", 0.2, schedule="fixed", desired_kl=1e-9, learning_rate=1e-3)
+    last_obs = _rollout(alg, torch.rand(T, N, generator=torch.Generator().manual_seed(5)))
+    with torch.inference_mode():
+        alg.compute_returns(last_obs)
+    alg.update()
+    assert alg.learning_rate == 1e-3 and alg.optimizer.param_groups[0]["lr"] == 1e-3
+
+
 def test_the_lambda_schedule_rises_with_success_and_never_falls():
     schedule = LambdaSchedule(0.1, 0.4, (0.5, 0.8), window=4, max_step=0.1)
     assert schedule.advance() == pytest.approx(0.1)

@@ -50,7 +50,9 @@ def test_a_two_iteration_run_ends_with_an_onnx_policy_the_evaluation_runs(tmp_pa
     assert [line["iteration"] for line in lines] == [1, 2]
     assert {"episode/success", "near_miss/lambda", "perf/env_steps_per_s", "loss/value"} <= set(lines[0])
     assert {"rolling/collision_person", "rolling/collision_agv", "rolling/collision_moving"} <= set(lines[0])
-    assert all(0 < line["ppo/learning_rate"] <= 1e-2 for line in lines)  # the adaptive schedule's step size
+    ppo = yaml.safe_load(preset.read_text())["ppo"]
+    assert ppo["schedule"] == "fixed"  # the presets' step size (README, "The step size")
+    assert [line["ppo/learning_rate"] for line in lines] == [ppo["learning_rate"]] * 2
     assert json.loads((run / "settings.json").read_text())["env"]["people_behaviour"] == "mixed"
     for policy in ("policy.onnx", "model_1.pt"):
         out = tmp_path / f"eval_{policy}"

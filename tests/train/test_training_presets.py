@@ -87,7 +87,7 @@ def test_the_people_behaviour_is_always_in_the_settings_and_the_fingerprint():
         ({"schedule": "adaptiv"}, "ppo.schedule must be one of adaptive, fixed, got 'adaptiv'"),
         ({"learning_rate": 0}, "ppo.learning_rate must be a positive number, got 0"),
         ({"desired_kl": "small"}, "ppo.desired_kl must be a positive number, got 'small'"),
-        ({"desired_kl": None}, "ppo.schedule adaptive needs ppo.desired_kl"),
+        ({"schedule": "adaptive", "desired_kl": None}, "ppo.schedule adaptive needs ppo.desired_kl"),
     ],
 )
 def test_a_step_size_rsl_rl_would_misread_is_refused(tmp_path, change, message):

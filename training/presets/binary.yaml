@@ -32,8 +32,8 @@ ppo:
   entropy_coef: 0.005
   learning_rate: 0.001
   max_grad_norm: 1.0
-  schedule: adaptive
-  desired_kl: 0.01
+  schedule: fixed                   # not rsl-rl's adaptive: it froze seed 1 of near_miss and binary (results/README.md)
+  desired_kl: 0.01                  # read by schedule: adaptive only
 actor:
   class_name: warehouse_mj_train.models:ScanModel
   hidden_dims: [128, 128]
