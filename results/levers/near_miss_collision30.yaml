@@ -33,8 +33,8 @@ ppo:
   entropy_coef: 0.005
   learning_rate: 0.001
   max_grad_norm: 1.0
-  schedule: adaptive
-  desired_kl: 0.01
+  schedule: fixed                   # what this lever's run trained at (before f4d9282 a preset's adaptive was ignored)
+  desired_kl: 0.01                  # read by schedule: adaptive only
 actor:
   class_name: warehouse_mj_train.models:ScanModel
   hidden_dims: [128, 128]
