@@ -194,8 +194,8 @@ def test_the_adaptive_learning_rate_follows_desired_kl(desired_kl, moves):
 
 
 def test_the_fixed_schedule_keeps_the_learning_rate_whatever_the_kl():
-    """The presets' ``schedule: fixed``: the step stays at ``learning_rate`` (what every run before
-    the name clash was fixed trained at)."""
+    """The presets' ``schedule: fixed``: the step stays at ``learning_rate``, as it did in every run
+    trained before the name clash with rsl-rl's ``schedule`` was fixed."""
     alg = _algorithm("step", 0.2, schedule="fixed", desired_kl=1e-9, learning_rate=1e-3)
     last_obs = _rollout(alg, torch.rand(T, N, generator=torch.Generator().manual_seed(5)))
     with torch.inference_mode():
