@@ -30,13 +30,12 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from warehouse_mj.errors import UserError, one_line
-from warehouse_mj.fileio import check_markdown_path, read_json, write_markdown_with_json
+from warehouse_mj.errors import UserError
+from warehouse_mj.fileio import read_json, run_report_tool
 from warehouse_mj_train.runlog import PROGRESS_FILE, read_progress, read_run_info
 
 # settings that name or describe a run, or set its budget (its own column), not what it learns with
@@ -198,23 +197,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plateau-from", type=int, default=400, help="first iteration in the plateau median")
     parser.add_argument("--out", type=Path, required=True, help="the Markdown file (a .json is written beside it)")
     args = parser.parse_args(argv)
-    try:
-        check_markdown_path(args.out)
+
+    def build() -> tuple[str, dict[str, Any]]:
         if args.plateau_from < 0:
             raise UserError(f"--plateau-from must be a non-negative iteration, got {args.plateau_from}")
         rows = lever_table(args.reference, args.runs, args.plateau_from)
-        text = markdown(rows, args.plateau_from)
         kept = [{k: v for k, v in row.items() if k != "settings"} for row in rows]
         document = {"plateau_from": args.plateau_from, "reference": str(args.reference), "runs": kept}
-        write_markdown_with_json(args.out, text, document)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: cannot write {args.out}: {exc.strerror or one_line(exc)}", file=sys.stderr)
-        return 2
-    print(text, end="")
-    return 0
+        return markdown(rows, args.plateau_from), document
+
+    return run_report_tool(args.out, build)
 
 
 if __name__ == "__main__":

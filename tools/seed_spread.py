@@ -17,13 +17,12 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 from pathlib import Path
 from typing import Any
 
-from warehouse_mj.errors import UserError, one_line
+from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
-from warehouse_mj.fileio import check_markdown_path, read_json, write_markdown_with_json
+from warehouse_mj.fileio import read_json, run_report_tool
 
 FIGURES = (  # summary key, column title, percent?
     ("success_rate", "success %", True),
@@ -132,21 +131,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--people", default="mixed")
     parser.add_argument("--out", type=Path, required=True, help="the Markdown file (a .json is written beside it)")
     args = parser.parse_args(argv)
-    try:
-        check_markdown_path(args.out)
+
+    def build() -> tuple[str, dict[str, Any]]:
         rows = [seed_row(folder, args.density, args.randomization, args.people) for folder in args.folders]
         presets = spread(rows)
-        text = markdown(rows, presets, args.density)
         document = {"density": args.density, "randomization": args.randomization, "people": args.people}
-        write_markdown_with_json(args.out, text, {**document, "seeds": rows, "spread": presets})
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: cannot write {args.out}: {exc.strerror or one_line(exc)}", file=sys.stderr)
-        return 2
-    print(text, end="")
-    return 0
+        return markdown(rows, presets, args.density), {**document, "seeds": rows, "spread": presets}
+
+    return run_report_tool(args.out, build)
 
 
 if __name__ == "__main__":

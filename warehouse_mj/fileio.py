@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -82,3 +83,23 @@ def write_markdown_with_json(path: Path, text: str, document: Any) -> None:
     check_markdown_path(path)
     write_text_atomic(Path(path).with_suffix(".json"), json.dumps(document, indent=1) + "\n")
     write_text_atomic(path, text)
+
+
+def run_report_tool(out: Path, build: Callable[[], tuple[str, Any]]) -> int:
+    """A report tool's body: ``build()`` gives (Markdown, figures), written to ``out`` and ``out``.json.
+
+    The tools' shared exit contract: a bad input (``UserError``) or an unwritable ``out`` is one line
+    on stderr and exit 2, nothing written; otherwise the table is printed and the exit is 0.
+    """
+    try:
+        check_markdown_path(out)
+        text, document = build()
+        write_markdown_with_json(out, text, document)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: cannot write {out}: {exc.strerror or one_line(exc)}", file=sys.stderr)
+        return 2
+    print(text, end="")
+    return 0
