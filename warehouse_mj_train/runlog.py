@@ -4,9 +4,9 @@ Each figure is logged under its own name, as MuJoCo Playground logs reward terms
 ``episode/success``, ``episode/collision``, ``episode/timeout`` and ``episode/near_misses`` (this
 iteration's finished episodes), ``rolling/*`` (the last 200, with the collision rate split by
 what was hit, ``rolling/collision_person`` ..., and ``rolling/collision_moving``),
-``near_miss/lambda`` and ``near_miss/mean_penalty``, ``ppo/learning_rate`` (the step size that
-rsl-rl's adaptive schedule moves with the KL), ``loss/*`` (rsl-rl's), ``time/*`` and
-``perf/env_steps_per_s``.
+``near_miss/lambda`` and ``near_miss/mean_penalty``, ``ppo/learning_rate`` (the step size: constant
+under the presets' fixed schedule, moved with the KL by rsl-rl's adaptive one), ``loss/*``
+(rsl-rl's), ``time/*`` and ``perf/env_steps_per_s``.
 ``progress.jsonl`` holds the same per iteration with the wall-clock minutes and env steps so far,
 the data of a learning curve; each line is flushed as it is written, so a killed run keeps them.
 The DDPG baseline (``warehouse_mj_train.ddpg``) writes its own figures through ``RunLogger.write``,

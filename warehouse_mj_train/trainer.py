@@ -62,7 +62,7 @@ class IterationStats:
     near_misses: float
     near_miss_lambda: float
     mean_penalty: float
-    learning_rate: float  # PPO's step size after the update (rsl-rl's adaptive schedule moves it with the KL)
+    learning_rate: float  # PPO's step size after the update (constant unless ppo.schedule is adaptive)
     losses: dict[str, float] = field(default_factory=dict)
 
     @property
