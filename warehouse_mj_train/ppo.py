@@ -22,9 +22,14 @@ lambda comes from a :class:`~warehouse_mj_train.schedule.LambdaSchedule` fed wit
 episode's success; it advances once per iteration, is saved in ``save()`` and restored by ``load()``.
 
 Bootstrapping: rsl-rl bootstraps a time-out with gamma V(s_t) of the pre-step observation. Here a
-time-out adds gamma V(s_T) of the true final observation (``extras["final_observations"]``) instead,
-and a fault (a simulation reset, no outcome of the policy) adds gamma V(s_t), so it carries no
-signal either way (see ``warehouse_mj_train.vecenv``).
+time-out adds gamma V(s_T) of the true final observation (``extras["final_observations"]``) instead.
+A fault (a simulation reset, no outcome of the policy) ends its episode (done) with the reward
+V(s_t) in place of the environment's: its TD error r - V(s_t) is then exactly 0, so the faulted
+step has no advantage and its return is the critic's own value (no learning signal either way),
+and the step before it bootstraps from V(s_t) as if the episode had gone on. (Until this was
+fixed the fault *added* gamma V(s_t) to the reward, a TD error of (gamma - 1) V(s_t), not 0; a
+run without faults is unchanged.) The penalty critic's target in ``gae`` mode is treated alike
+(see ``warehouse_mj_train.vecenv``).
 """
 
 from __future__ import annotations
@@ -86,7 +91,7 @@ class NearMissPPO(PPO):
     def process_env_step(
         self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict[str, Any]
     ) -> None:
-        """Record P_t at this transition, bootstrap time-outs from V(s_T) and faults from V(s_t), then rsl-rl's step."""
+        """Record P_t at this transition, bootstrap time-outs from V(s_T), faults get r = V(s_t); then rsl-rl's step."""
         step = self.storage.step
         penalty = extras["near_miss_penalty"].to(self.device).float()
         self.penalties[step, :, 0] = penalty
@@ -100,9 +105,11 @@ class NearMissPPO(PPO):
             if self.penalty_critic is not None:
                 penalty_target += self.gamma * self.penalty_critic(final).detach().squeeze(-1) * time_outs
         if faults.any():
-            rewards += self.gamma * self.transition.values.squeeze(-1) * faults
+            # done with r = V(s_t): a TD error of exactly 0 (r + gamma V(s_t) would leave (gamma - 1) V(s_t))
+            faulted = faults.bool()
+            rewards = torch.where(faulted, self.transition.values.squeeze(-1), rewards)
             if self.penalty_critic is not None:
-                penalty_target += self.gamma * self._penalty_value.squeeze(-1) * faults
+                penalty_target = torch.where(faulted, self._penalty_value.squeeze(-1), penalty_target)
         if self.penalty_critic is not None:
             self.penalty_rewards[step, :, 0] = penalty_target
             self.penalty_values[step] = self._penalty_value

@@ -17,8 +17,10 @@ Per step it returns ``(obs, rewards, dones, extras)``:
   state rsl-rl would use (``warehouse_mj_train.ppo`` does).
 - ``extras["faults"]``: a NaN or MuJoCo instability reset that environment. A fault is no outcome
   of the policy: its reward is 0 (the environment's), its near-miss penalty 0 (here), and the
-  algorithm bootstraps it with the pre-step value, as if the episode had gone on where it was, so
-  the fault adds no learning signal either way. It is not a time-out (``time_outs`` excludes it).
+  algorithm gives it the reward V(s_t) of the pre-step state, a TD error of exactly 0, so that the
+  step before it bootstraps as if the episode had gone on where it was and the fault adds no
+  learning signal either way (``warehouse_mj_train.ppo``). It is not a time-out (``time_outs``
+  excludes it).
 - ``extras["near_miss_penalty"]``: P_t, the lidar monitor's penalty of the step (N,).
 - ``extras["finished_success"]``: one bool per episode that ended this step (for the lambda schedule).
 - ``extras["log"]``: per-episode figures (``Episode/success`` ... ``Episode/min_clearance_m``), only on

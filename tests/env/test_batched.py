@@ -9,6 +9,7 @@ from warehouse_mj.bench import pursuit_actions
 from warehouse_mj.env import EnvConfig, WarehouseNavBatch
 from warehouse_mj.env.config import DEFAULT_REWARD_WEIGHTS
 from warehouse_mj.errors import UserError
+from warehouse_mj.nearmiss import near_miss_penalty
 
 
 def run(env: WarehouseNavBatch, steps: int, actions=None):
@@ -178,17 +179,28 @@ def test_randomization_reaches_the_physics(small_config):
 
 
 def test_near_miss_penalty_and_events_come_from_the_module(small_config):
-    env = WarehouseNavBatch(small_config.replace(density="high"), num_envs=4)
+    """P_t is the module's ``near_miss_penalty`` of what the monitor saw this step; an episode's near-miss count
+    in its summary is the per-step events of that episode, plus at most one visit still on at its end."""
+    config = small_config.replace(density="high", timeout_base_s=8.0, timeout_speed_fraction=100.0)
+    env = WarehouseNavBatch(config, num_envs=4)  # 8 s episodes: several end within the 15 s
     env.reset()
-    penalties, events = [], 0
-    for *_, info in run(env, 150):
+    penalties, counted, summaries = [], np.zeros(4, dtype=np.int64), []
+    for _ in range(150):
+        *_, info = env.step(pursuit_actions(env.observation(), env.robot))
+        near = info["near_miss"]
+        expected = near_miss_penalty(near["clearance_m"], near["msd_m"], near["ttc_s"], env.near_miss_config)
+        np.testing.assert_array_equal(info["near_miss_penalty"], expected)
         penalties.append(info["near_miss_penalty"])
-        events += int(info["near_miss_events"].sum())
+        counted += info["near_miss_events"]
         for e in info.get("episodes", ()):
-            events += 0 * e["near_misses"]
+            assert e["near_misses"] - counted[e["env"]] in (0, 1), e  # finish() may close one visit still on
+            summaries.append((e["near_misses"], int(counted[e["env"]])))
+            counted[e["env"]] = 0
+        np.testing.assert_array_equal(env.state().near_misses, counted)  # the running count, reset with the episode
     penalties = np.concatenate(penalties)
     assert np.all(penalties >= 0.0) and penalties.max() > 0.0
-    assert events >= 0
+    # the checks had teeth: finished episodes held per-step events, and a visit still on at an end was counted
+    assert sum(c for _, c in summaries) > 0 and any(n == c + 1 for n, c in summaries), summaries
 
 
 @pytest.mark.parametrize(

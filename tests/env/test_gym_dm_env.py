@@ -24,9 +24,26 @@ def test_gymnasium_make_and_env_checker(small_config):
 
 
 def test_make_by_module_path(small_config):
+    """``module:id`` imports the module and makes the registered environment with the caller's config."""
     env = gymnasium.make("warehouse_mj.env:WarehouseNav-v0", config=small_config)
-    env.reset(seed=0)
-    env.close()
+    direct = WarehouseNavEnv(small_config)
+    try:
+        assert env.spec.id == ENV_ID
+        assert isinstance(env.unwrapped, WarehouseNavEnv)
+        assert env.unwrapped.config == small_config  # the caller's config reached the environment
+        obs, info = env.reset(seed=0)
+        expected, expected_info = direct.reset(seed=0)
+        assert info == expected_info
+        for group in ("scan", "proprio"):
+            np.testing.assert_array_equal(obs[group], expected[group])
+        action = np.array([0.8, 0.3], dtype=np.float32)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        expected, expected_reward, *ends, _ = direct.step(action)
+        np.testing.assert_array_equal(obs["proprio"], expected["proprio"])
+        assert reward == expected_reward and [terminated, truncated] == ends
+    finally:
+        env.close()
+        direct.close()
 
 
 def test_reset_with_a_seed_repeats_the_episode(small_config):

@@ -1,10 +1,14 @@
-"""Near-miss PPO: the advantage term, the penalty critic's GAE, bootstrapping and the lambda schedule."""
+"""Near-miss PPO: the advantage term against an independent GAE, the update's gradient, the penalty critic's GAE,
+bootstrapping (time-outs and faults) and the lambda schedule."""
 
 from __future__ import annotations
 
+import copy
+import math
+
+import numpy as np
 import pytest
 import torch
-from rsl_rl.algorithms import PPO
 from rsl_rl.models import MLPModel
 from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
@@ -13,86 +17,212 @@ from warehouse_mj_train.ppo import NearMissPPO
 from warehouse_mj_train.schedule import LambdaSchedule
 
 N, T = 3, 5
+GAMMA, GAE_LAMBDA = 0.9, 0.8  # not rsl-rl's defaults, so a hard-coded constant would show
 
 
-def _obs(seed: int) -> TensorDict:
+def _obs(seed: int, n: int = N) -> TensorDict:
     g = torch.Generator().manual_seed(seed)
-    return TensorDict({"proprio": torch.randn(N, 4, generator=g)}, batch_size=[N])
+    return TensorDict({"proprio": torch.randn(n, 4, generator=g)}, batch_size=[n])
 
 
-def _algorithm(mode: str, lam: float = 0.0, **kwargs) -> NearMissPPO:
+def _algorithm(mode: str, lam: float = 0.0, n: int = N, steps: int = T, **kwargs) -> NearMissPPO:
     torch.manual_seed(0)
-    obs = _obs(0)
+    obs = _obs(0, n)
     groups = {"actor": ["proprio"], "critic": ["proprio"]}
     actor = MLPModel(obs, groups, "actor", 2, hidden_dims=[8], distribution_cfg={"class_name": "GaussianDistribution"})
     critic = MLPModel(obs, groups, "critic", 1, hidden_dims=[8])
-    storage = RolloutStorage("rl", N, T, obs, [2], "cpu")
+    storage = RolloutStorage("rl", n, steps, obs, [2], "cpu")
     schedule = {"lambda_min": lam, "lambda_max": lam, "success_thresholds": []}
+    kwargs = {"gamma": GAMMA, "lam": GAE_LAMBDA, **kwargs}
     return NearMissPPO(actor, critic, storage, near_miss_mode=mode, lambda_schedule=schedule, **kwargs)
 
 
-def _rollout(alg: NearMissPPO, penalties: torch.Tensor, time_outs_at: int | None = None) -> TensorDict:
-    """T steps with fixed rewards, one episode end at step 2 and the given per-step penalties."""
-    obs = _obs(1)
+# ----- an independent GAE: four environments, six steps, every kind of episode end --------------
+EPISODES_N, EPISODES_T = 4, 6
+TERMINAL = {(2, 0)}  # (step, env): a collision or a goal
+TIME_OUTS = {(3, 1), (EPISODES_T - 1, 3)}  # a time-out inside the rollout and one on its last step
+FAULTS = {(1, 2)}  # a simulation fault
+
+
+def _episodes_rollout(alg: NearMissPPO) -> dict[str, np.ndarray]:
+    """Feed ``alg`` the rollout above as the environment delivers it; what the test needs to recompute it.
+
+    The environment's reward and penalty of a faulted step are 0 (``warehouse_mj_train.vecenv``);
+    at every episode end the next observation is a new episode's and the true final observation,
+    in ``final_observations``, is another.
+    """
+    n, steps = EPISODES_N, EPISODES_T
+    g = torch.Generator().manual_seed(7)
+    rewards = torch.rand(steps, n, generator=g) - 0.5
+    penalties = torch.rand(steps, n, generator=g)
+    dones = torch.zeros(steps, n, dtype=torch.bool)
+    time_outs = torch.zeros(steps, n, dtype=torch.bool)
+    faults = torch.zeros(steps, n, dtype=torch.bool)
+    for t, e in TERMINAL | TIME_OUTS | FAULTS:
+        dones[t, e] = True
+    for t, e in TIME_OUTS:
+        time_outs[t, e] = True
+    for t, e in FAULTS:
+        faults[t, e] = True
+        rewards[t, e] = penalties[t, e] = 0.0
+    observations = [_obs(100 + t, n) for t in range(steps + 1)]
+    finals = [_obs(200 + t, n) for t in range(steps)]
     with torch.inference_mode():
-        for step in range(T):
-            alg.act(obs)
-            obs = _obs(10 + step)
-            dones = torch.zeros(N, dtype=torch.bool)
-            time_outs = torch.zeros(N, dtype=torch.bool)
-            if step == 2:
-                dones[0] = True
-            if step == time_outs_at:
-                dones[1] = time_outs[1] = True
+        for t in range(steps):
+            alg.act(observations[t])
+            final = observations[t + 1].clone()
+            final["proprio"][dones[t]] = finals[t]["proprio"][dones[t]]
             extras = {
-                "time_outs": time_outs,
-                "faults": torch.zeros(N, dtype=torch.bool),
-                "near_miss_penalty": penalties[step],
-                "final_observations": obs,
+                "time_outs": time_outs[t],
+                "faults": faults[t],
+                "near_miss_penalty": penalties[t],
+                "final_observations": final,
             }
-            alg.process_env_step(obs, torch.full((N,), 0.1 * (step + 1)), dones, extras)
-    return obs
+            alg.process_env_step(observations[t + 1], rewards[t], dones[t], extras)
+        values = torch.stack([alg.critic(o).squeeze(-1) for o in observations])
+        final_values = torch.stack([alg.critic(f).squeeze(-1) for f in finals])
+    out = {"rewards": rewards, "penalties": penalties, "dones": dones, "time_outs": time_outs, "faults": faults}
+    out = {k: v.numpy().astype(np.float64) if v.is_floating_point() else v.numpy() for k, v in out.items()}
+    out["values"] = values[:steps].numpy().astype(np.float64)
+    out["last_values"] = values[steps].numpy().astype(np.float64)
+    out["final_values"] = final_values.numpy().astype(np.float64)
+    out["last_obs"] = observations[steps]
+    return out
 
 
-def test_step_mode_subtracts_lambda_p_before_normalisation_and_keeps_the_returns():
+def _numpy_gae(r: dict[str, np.ndarray], gamma: float, lam: float) -> np.ndarray:
+    """GAE written out per environment and step, with each kind of episode end spelled out.
+
+    - running: delta = r + gamma V(s_t+1) - V(s_t) (the rollout's last step: V of the observation after it),
+      and the next step's advantage carries back with gamma lam;
+    - a time-out: delta = r + gamma V(final observation) - V(s_t), nothing carries across the end;
+    - a terminal end: delta = r - V(s_t);
+    - a fault: no signal, delta = 0 (its reward is the critic's own value).
+    """
+    steps, n = r["rewards"].shape
+    advantages = np.zeros((steps, n))
+    for e in range(n):
+        carried = 0.0
+        for t in reversed(range(steps)):
+            value = r["values"][t, e]
+            if r["faults"][t, e]:
+                delta, carries = 0.0, False
+            elif r["time_outs"][t, e]:
+                delta, carries = r["rewards"][t, e] + gamma * r["final_values"][t, e] - value, False
+            elif r["dones"][t, e]:
+                delta, carries = r["rewards"][t, e] - value, False
+            else:
+                following = r["last_values"][e] if t == steps - 1 else r["values"][t + 1, e]
+                delta, carries = r["rewards"][t, e] + gamma * following - value, True
+            carried = delta + (gamma * lam * carried if carries else 0.0)
+            advantages[t, e] = carried
+    return advantages
+
+
+def _episodes_algorithm(mode: str, lam: float, **kwargs) -> NearMissPPO:
+    return _algorithm(mode, lam, n=EPISODES_N, steps=EPISODES_T, **kwargs)
+
+
+def test_step_mode_subtracts_lambda_p_from_an_independent_gae_with_time_outs_and_a_fault():
     lam = 0.7
-    alg = _algorithm("step", lam, normalize_advantage_per_mini_batch=True)  # no normalisation: raw advantages
-    penalties = torch.rand(T, N, generator=torch.Generator().manual_seed(3))
-    last_obs = _rollout(alg, penalties)
+    alg = _episodes_algorithm("step", lam, normalize_advantage_per_mini_batch=True)  # raw advantages
+    r = _episodes_rollout(alg)
     with torch.inference_mode():
-        PPO.compute_returns(alg, last_obs)  # rsl-rl's own GAE on the same storage
-        plain_advantages = alg.storage.advantages.clone()
-        plain_returns = alg.storage.returns.clone()
-        alg.compute_returns(last_obs)
-    torch.testing.assert_close(alg.storage.returns, plain_returns, rtol=0, atol=0)
-    torch.testing.assert_close(alg.storage.advantages, plain_advantages - lam * penalties.unsqueeze(-1), rtol=0, atol=0)
+        alg.compute_returns(r["last_obs"])
+    gae = _numpy_gae(r, GAMMA, GAE_LAMBDA)
+    np.testing.assert_allclose(alg.storage.advantages[..., 0].numpy(), gae - lam * r["penalties"], atol=1e-5)
+    # the critic learns the reward's returns: no P in them
+    np.testing.assert_allclose(alg.storage.returns[..., 0].numpy(), gae + r["values"], atol=1e-5)
     assert alg.near_miss_lambda == lam
+    t, e = next(iter(FAULTS))
+    assert alg.storage.advantages[t, e, 0] == 0.0  # the fault: no advantage at all
+    assert alg.storage.returns[t, e, 0] == pytest.approx(r["values"][t, e], abs=1e-6)  # the critic's own value
+    # the expectation is not blind to what it checks: the ends change the advantages
+    assert np.abs(gae - _numpy_gae({**r, "dones": np.zeros_like(r["dones"])}, GAMMA, GAE_LAMBDA)).max() > 0.05
 
 
 def test_whole_batch_normalisation_comes_after_the_term():
     lam = 0.4
-    alg = _algorithm("step", lam)
-    penalties = torch.rand(T, N, generator=torch.Generator().manual_seed(4))
-    last_obs = _rollout(alg, penalties)
+    alg = _episodes_algorithm("step", lam)
+    r = _episodes_rollout(alg)
     with torch.inference_mode():
-        alg.normalize_advantage_per_mini_batch = True
-        PPO.compute_returns(alg, last_obs)
-        raw = alg.storage.advantages - lam * penalties.unsqueeze(-1)
-        alg.normalize_advantage_per_mini_batch = False
-        alg.compute_returns(last_obs)
-    expected = (raw - raw.mean()) / (raw.std() + 1e-8)
-    torch.testing.assert_close(alg.storage.advantages, expected)
+        alg.compute_returns(r["last_obs"])
+    raw = _numpy_gae(r, GAMMA, GAE_LAMBDA) - lam * r["penalties"]
+    expected = (raw - raw.mean()) / (raw.std(ddof=1) + 1e-8)
+    np.testing.assert_allclose(alg.storage.advantages[..., 0].numpy(), expected, atol=1e-5)
     assert alg.normalize_advantage_per_mini_batch is False  # the flag is restored
 
 
-def test_off_mode_is_rsl_rl_ppo():
-    alg = _algorithm("off", 5.0, normalize_advantage_per_mini_batch=True)
-    last_obs = _rollout(alg, torch.ones(T, N))
+def test_off_mode_leaves_the_advantage_without_the_term():
+    alg = _episodes_algorithm("off", 5.0, normalize_advantage_per_mini_batch=True)
+    r = _episodes_rollout(alg)
     with torch.inference_mode():
-        PPO.compute_returns(alg, last_obs)
-        expected = alg.storage.advantages.clone()
-        alg.compute_returns(last_obs)
-    torch.testing.assert_close(alg.storage.advantages, expected, rtol=0, atol=0)
+        alg.compute_returns(r["last_obs"])
+    np.testing.assert_allclose(alg.storage.advantages[..., 0].numpy(), _numpy_gae(r, GAMMA, GAE_LAMBDA), atol=1e-5)
+
+
+def _log_prob(actor: MLPModel, obs: TensorDict, actions: torch.Tensor) -> torch.Tensor:
+    """log N(actions; mean, std) summed over the action dimensions, written out."""
+    mean = actor(obs)
+    std = actor.distribution.std_param
+    return (-0.5 * ((actions - mean) / std) ** 2 - torch.log(std) - 0.5 * math.log(2 * math.pi)).sum(-1)
+
+
+def test_update_follows_the_clipped_surrogate_gradient_of_a_minus_lambda_p():
+    """One epoch on one mini-batch: the actor's gradient is that of PPO's clipped surrogate, by hand, on the
+    normalised A - lambda P; the policy moved (0.3 noise on its weights) so that the clip bites on some samples."""
+    lam, clip = 1.5, 0.2
+    alg = _episodes_algorithm(
+        "step", lam, num_learning_epochs=1, num_mini_batches=1, clip_param=clip,
+        entropy_coef=0.0, max_grad_norm=1e9,
+    )  # fmt: skip
+    # the rollout's actions and observations, as act() returns and sees them
+    seen, acted = [], []
+    act = alg.act
+
+    def recording_act(obs: TensorDict) -> torch.Tensor:
+        actions = act(obs)
+        seen.append(obs.clone())
+        acted.append(actions.clone())
+        return actions
+
+    alg.act = recording_act
+    r = _episodes_rollout(alg)
+    with torch.inference_mode():
+        alg.compute_returns(r["last_obs"])
+    old = copy.deepcopy(alg.actor)
+    g = torch.Generator().manual_seed(11)
+    with torch.no_grad():
+        for parameter in alg.actor.mlp.parameters():
+            parameter.add_(0.3 * torch.randn(parameter.shape, generator=g))
+    moved = copy.deepcopy(alg.actor)
+    alg.update()
+    ours = {name: p.grad.clone() for name, p in alg.actor.named_parameters() if p.grad is not None}
+
+    obs = torch.cat([o["proprio"] for o in seen])
+    obs = TensorDict({"proprio": obs}, batch_size=[len(obs)])
+    actions = torch.cat(acted)
+
+    def surrogate_gradient(advantages: np.ndarray) -> dict[str, torch.Tensor]:
+        a = torch.as_tensor((advantages - advantages.mean()) / (advantages.std(ddof=1) + 1e-8)).float().reshape(-1)
+        with torch.no_grad():
+            old_log_prob = _log_prob(old, obs, actions)
+        model = copy.deepcopy(moved)
+        ratio = torch.exp(_log_prob(model, obs, actions) - old_log_prob)
+        loss = torch.max(-a * ratio, -a * ratio.clamp(1 - clip, 1 + clip)).mean()
+        loss.backward()
+        clipped = ((ratio < 1 - clip) | (ratio > 1 + clip)).detach()
+        assert 0 < int(clipped.sum()) < len(clipped)  # the clip is exercised, and not on every sample
+        return {name: p.grad for name, p in model.named_parameters() if p.grad is not None}
+
+    gae = _numpy_gae(r, GAMMA, GAE_LAMBDA)
+    expected = surrogate_gradient(gae - lam * r["penalties"])
+    without_term = surrogate_gradient(gae)
+    assert set(ours) == set(expected)
+    for name in expected:
+        torch.testing.assert_close(ours[name], expected[name], atol=1e-5, rtol=1e-4)
+    # the term matters to the gradient: the test could tell A from A - lambda P
+    assert max(float((expected[k] - without_term[k]).abs().max()) for k in expected) > 1e-2
 
 
 class _Constant(torch.nn.Module):
@@ -143,25 +273,39 @@ def test_gae_mode_on_a_hand_computed_two_step_example():
     torch.testing.assert_close(alg.penalty_returns[0, 0, 0], torch.tensor(1.0))
 
 
-def test_time_outs_bootstrap_from_the_final_observation_and_faults_from_the_current_value():
-    alg = _algorithm("step", 0.0)
+@pytest.mark.parametrize("mode", ["step", "gae"])
+def test_time_outs_bootstrap_from_the_final_observation_and_a_fault_has_no_td_error(mode):
+    """Env 0 times out, env 1 faults (reward and penalty 0, as the environment delivers them), env 2 runs on."""
+    alg = _algorithm(mode, 0.0)
     gamma = alg.gamma
     obs, final = _obs(1), _obs(99)
+    penalty = torch.tensor([0.3, 0.0, 0.2])
     with torch.inference_mode():
         alg.act(obs)
         pre_step_value = alg.transition.values.squeeze(-1).clone()
         extras = {
             "time_outs": torch.tensor([True, False, False]),
             "faults": torch.tensor([False, True, False]),
-            "near_miss_penalty": torch.zeros(N),
+            "near_miss_penalty": penalty,
             "final_observations": final,
         }
-        alg.process_env_step(_obs(2), torch.ones(N), torch.tensor([True, True, False]), extras)
+        rewards = torch.tensor([1.0, 0.0, 1.0])
+        alg.process_env_step(_obs(2), rewards, torch.tensor([True, True, False]), extras)
         final_value = alg.critic(final).squeeze(-1)
     stored = alg.storage.rewards[0, :, 0]
     torch.testing.assert_close(stored[0], 1.0 + gamma * final_value[0])
-    torch.testing.assert_close(stored[1], 1.0 + gamma * pre_step_value[1])
-    torch.testing.assert_close(stored[2], torch.tensor(1.0))
+    # done, so the TD error is r - V(s_t): exactly 0 for the fault (gamma V(s_t) would leave (gamma - 1) V(s_t))
+    assert stored[1] - alg.storage.values[0, 1, 0] == 0.0
+    assert abs(float(pre_step_value[1])) > 1e-3  # a zero value would hide the difference
+    assert stored[2] == 1.0  # a step that neither timed out nor faulted keeps the environment's reward
+    if mode == "gae":
+        with torch.inference_mode():
+            final_penalty_value = alg.penalty_critic(final).squeeze(-1)
+        targets, values = alg.penalty_rewards[0, :, 0], alg.penalty_values[0, :, 0]
+        torch.testing.assert_close(targets[0], penalty[0] + gamma * final_penalty_value[0])
+        assert targets[1] - values[1] == 0.0  # the penalty critic sees no signal from the fault either
+        assert abs(float(values[1])) > 1e-3
+        assert targets[2] == penalty[2]
 
 
 def test_the_schedule_state_is_saved_and_restored():
@@ -183,11 +327,11 @@ def test_the_schedule_state_is_saved_and_restored():
 def test_the_adaptive_learning_rate_follows_desired_kl(desired_kl, moves):
     """rsl-rl adapts the step size to the KL only while ``schedule == "adaptive"``: the lambda schedule
     must not take that attribute's name (it did, and every run trained at a fixed learning rate)."""
-    alg = _algorithm("step", 0.2, schedule="adaptive", desired_kl=desired_kl, learning_rate=1e-3)
+    alg = _episodes_algorithm("step", 0.2, schedule="adaptive", desired_kl=desired_kl, learning_rate=1e-3)
     assert alg.schedule == "adaptive"
-    last_obs = _rollout(alg, torch.rand(T, N, generator=torch.Generator().manual_seed(5)))
+    r = _episodes_rollout(alg)
     with torch.inference_mode():
-        alg.compute_returns(last_obs)
+        alg.compute_returns(r["last_obs"])
     alg.update()
     assert alg.learning_rate < 1e-3 if moves == "down" else alg.learning_rate > 1e-3
     assert alg.optimizer.param_groups[0]["lr"] == alg.learning_rate
@@ -196,10 +340,10 @@ def test_the_adaptive_learning_rate_follows_desired_kl(desired_kl, moves):
 def test_the_fixed_schedule_keeps_the_learning_rate_whatever_the_kl():
     """The presets' ``schedule: fixed``: the step stays at ``learning_rate``, as it did in every run
     trained before the name clash with rsl-rl's ``schedule`` was fixed."""
-    alg = _algorithm("step", 0.2, schedule="fixed", desired_kl=1e-9, learning_rate=1e-3)
-    last_obs = _rollout(alg, torch.rand(T, N, generator=torch.Generator().manual_seed(5)))
+    alg = _episodes_algorithm("step", 0.2, schedule="fixed", desired_kl=1e-9, learning_rate=1e-3)
+    r = _episodes_rollout(alg)
     with torch.inference_mode():
-        alg.compute_returns(last_obs)
+        alg.compute_returns(r["last_obs"])
     alg.update()
     assert alg.learning_rate == 1e-3 and alg.optimizer.param_groups[0]["lr"] == 1e-3
 

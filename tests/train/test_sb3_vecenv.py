@@ -9,6 +9,7 @@ import pytest
 import torch
 from gymnasium import spaces
 from stable_baselines3 import DDPG
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import VecEnv
 from tensordict import TensorDict
@@ -89,6 +90,45 @@ def test_finished_episodes_carry_their_terminal_observation_and_truncation_flag(
         obs = new_obs
     assert "timeout" in outcomes
     assert obs["scan"].dtype == np.float32
+
+
+class _Outcomes(BaseCallback):
+    """Records, for every transition SB3 stores, where it went and how its episode ended (None: it goes on)."""
+
+    def __init__(self) -> None:
+        super().__init__(verbose=0)
+        self.rows: list[tuple[int, int, str | None, dict | None]] = []
+
+    def _on_step(self) -> bool:
+        row = self.model.replay_buffer.pos  # SB3 calls back first, then stores the step in this row
+        for env, info in enumerate(self.locals["infos"]):
+            summary = info.get("summary")
+            terminal = info.get("terminal_observation")
+            self.rows.append((row, env, summary["outcome"] if summary else None, terminal))
+        return True
+
+
+def test_time_limits_reach_sb3_s_replay_buffer_as_truncations(vecenv):
+    """The DDPG trainer's own model (``ddpg.build_model``) on the adapter: a time-out is stored done *and*
+    truncated (SB3 bootstraps it from its terminal observation), a collision done and not truncated."""
+    from warehouse_mj_train.ddpg import build_model
+
+    settings = load_training_preset("ddpg_binary", envs=4)
+    settings["ddpg"].update(buffer_size=400, learning_starts=10_000, batch_size=8)  # random actions, no update
+    model = build_model(settings, vecenv)
+    outcomes = _Outcomes()
+    model.learn(4 * 24, callback=outcomes)  # 24 steps of 1 s episodes: every env ends once at least
+    buffer = model.replay_buffer
+    ended = [(row, env, outcome, terminal) for row, env, outcome, terminal in outcomes.rows if outcome]
+    assert {"timeout", "collision"} <= {outcome for _, _, outcome, _ in ended}
+    for row, env, outcome, terminal in ended:
+        assert buffer.dones[row, env] == 1.0
+        assert buffer.timeouts[row, env] == (1.0 if outcome in ("timeout", "fault") else 0.0), outcome
+        for group in ("scan", "proprio"):  # the next observation stored is the episode's last, not the new one's
+            np.testing.assert_array_equal(buffer.next_observations[group][row, env], terminal[group])
+    running = [(row, env) for row, env, outcome, _ in outcomes.rows if outcome is None]
+    assert running and all(buffer.dones[row, env] == 0.0 and buffer.timeouts[row, env] == 0.0 for row, env in running)
+    assert buffer.handle_timeout_termination  # SB3 samples done * (1 - timeout): the time-outs bootstrap
 
 
 class _FaultingBatch:

@@ -58,6 +58,63 @@ def test_the_adapter_keeps_rsl_rl_s_contract(vecenv):
     assert saw_time_out
 
 
+def test_the_near_miss_penalty_belongs_to_the_step_whose_action_caused_it():
+    """P_t is the monitor's penalty of the scan *after* action a_t (at an episode's end: its last scan, before the
+    reset), and NearMissPPO stores it with (s_t, a_t). The expectation comes from a twin batch without auto-reset,
+    stepped with the same commands, and a fresh monitor fed with the twin's post-step state."""
+    from rsl_rl.models import MLPModel
+    from rsl_rl.storage import RolloutStorage
+
+    from warehouse_mj.nearmiss import NearMissMonitor
+    from warehouse_mj_train.ppo import NearMissPPO
+
+    n, steps = 4, 14
+    config = SMALL.replace(timeout_base_s=1.0, timeout_speed_fraction=100.0)
+    env = NavVecEnv(WarehouseNavBatch(config, n))
+    twin = WarehouseNavBatch(config, n, auto_reset=False)
+    twin.reset()
+    monitor = NearMissMonitor(twin.near_miss_config, twin.robot, n, twin.control_period_s)
+    obs = env.get_observations()
+    torch.manual_seed(0)
+    groups = {"actor": ["proprio"], "critic": ["proprio"]}
+    actor = MLPModel(obs, groups, "actor", 2, hidden_dims=[8], distribution_cfg={"class_name": "GaussianDistribution"})
+    critic = MLPModel(obs, groups, "critic", 1, hidden_dims=[8])
+    alg = NearMissPPO(actor, critic, RolloutStorage("rl", n, steps, obs, [2], "cpu"), near_miss_mode="step")
+    expected, acted = [], []
+    try:
+        with torch.inference_mode():
+            for _ in range(steps):
+                actions = alg.act(obs)
+                actions[:, 0] = 3.0  # full speed ahead: close calls, then collisions, within the 1 s episodes
+                alg.transition.actions = actions.clone()
+                acted.append(actions.clone())
+                obs, rewards, dones, extras = env.step(actions)
+                twin.step(env.squash(actions).numpy().astype(np.float64))
+                state = twin.state()  # after a_t, and never reset: at an end, the episode's last scan
+                expected.append(monitor.update(state.ranges_m, state.speed_mps, state.yaw_rate_radps).penalty)
+                np.testing.assert_allclose(extras["near_miss_penalty"].numpy(), expected[-1], rtol=1e-6, atol=1e-7)
+                alg.process_env_step(obs, rewards, dones, extras)
+                if dones.any():
+                    ended = dones.numpy()
+                    # what the new episode's first scan would give instead: the test can tell the two apart
+                    after = env.env.state()
+                    fresh = NearMissMonitor(twin.near_miss_config, twin.robot, n, twin.control_period_s)
+                    reset_penalty = fresh.update(after.ranges_m, after.speed_mps, after.yaw_rate_radps).penalty
+                    assert np.abs(expected[-1][ended] - reset_penalty[ended]).max() > 0.1
+                    break
+    finally:
+        env.close()
+        twin.close()
+    assert dones.any(), "no episode ended"
+    count = len(expected)
+    recorded = alg.penalties[:count, :, 0].numpy()
+    np.testing.assert_allclose(recorded, np.array(expected), rtol=1e-6, atol=1e-7)
+    torch.testing.assert_close(alg.storage.actions[:count], torch.stack(acted))  # stored beside the action a_t
+    assert not alg.penalties[count:].any()
+    # P moves from step to step (the action's effect shows), so a shift by one step would be seen
+    assert np.abs(np.diff(recorded, axis=0)).max() > 0.05
+
+
 def test_squashing_maps_any_raw_action_into_the_robot_s_box(vecenv):
     raw = torch.tensor([[-50.0, -50.0], [0.0, 0.0], [50.0, 50.0]])
     commands = vecenv.squash(raw).numpy()

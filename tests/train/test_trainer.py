@@ -1,0 +1,77 @@
+"""The PPO trainer's resume: weights, optimiser, lambda and the episode counter come back as they were saved."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from warehouse_mj_train import settings as run_settings
+from warehouse_mj_train.presets import load_training_preset
+from warehouse_mj_train.trainer import Trainer
+
+
+def _settings(mode: str) -> dict:
+    """near_miss on a small layout, 4 envs, 8-step rollouts, 1 s episodes; lambda rises 0.05 every iteration."""
+    settings = load_training_preset("near_miss", envs=4)
+    settings["env"].update(layout_preset="small", layout_seeds=[3], timeout_base_s=1.0, timeout_speed_fraction=100.0)
+    settings.update(rollout_steps=8, iterations=2, torch_threads=1)
+    settings["ppo"]["num_mini_batches"] = 2
+    schedule = {"lambda_min": 0.05, "lambda_max": 0.5, "success_thresholds": [], "window": 4, "max_step": 0.05}
+    settings["near_miss_advantage"] = {"mode": mode, "lambda_schedule": schedule}
+    return run_settings.validate(settings, "test settings")
+
+
+def _assert_same_tensors(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for key in a:
+        assert torch.equal(a[key], b[key]), key
+
+
+def _assert_same_optimiser(a: torch.optim.Optimizer, b: torch.optim.Optimizer) -> None:
+    sa, sb = a.state_dict(), b.state_dict()
+    assert sa["param_groups"] == sb["param_groups"]
+    assert sa["state"].keys() == sb["state"].keys() and sa["state"]  # Adam has moments: it has stepped
+    for key, state in sa["state"].items():
+        _assert_same_tensors(state, sb["state"][key])
+
+
+@pytest.mark.parametrize("mode", ["step", "gae"])
+def test_resume_restores_weights_optimiser_lambda_and_the_episode_counter(tmp_path, mode):
+    settings = _settings(mode)
+    run = tmp_path / "run"
+    trained = Trainer(settings, run)
+    try:
+        trained.train(2, checkpoint_every=1, export=False)
+    finally:
+        trained.close()
+    fresh = Trainer(settings, tmp_path / "fresh")
+    resumed = Trainer(settings, run, resume=True)
+    try:
+        assert resumed.start_iteration == 2
+        before, after, new = trained.alg, resumed.alg, fresh.alg
+        _assert_same_tensors(before.actor.state_dict(), after.actor.state_dict())  # normalisers included
+        _assert_same_tensors(before.critic.state_dict(), after.critic.state_dict())
+        _assert_same_optimiser(before.optimizer, after.optimizer)
+        # a resume that restored nothing would hold the fresh run's weights and an unstepped optimiser
+        assert any(not torch.equal(v, new.actor.state_dict()[k]) for k, v in after.actor.state_dict().items())
+        assert not new.optimizer.state_dict()["state"]
+        if mode == "gae":
+            _assert_same_tensors(before.penalty_critic.state_dict(), after.penalty_critic.state_dict())
+            _assert_same_optimiser(before.penalty_optimizer, after.penalty_optimizer)
+        # lambda: 0.05, then +0.05 at each of the two iterations
+        assert before.near_miss_lambda == pytest.approx(0.15)
+        assert after.near_miss_lambda == before.near_miss_lambda
+        assert after.lambda_schedule.state_dict() == before.lambda_schedule.state_dict()
+        assert new.near_miss_lambda == 0.05
+        # the episode counter: the resumed run starts the episodes after those the saved run had started
+        started = trained.episodes_started
+        assert started > 4  # 1 s episodes: some finished in 16 steps
+        assert resumed.episodes_started == started + 4
+        np.testing.assert_array_equal(resumed.env.env.state().episode_index, np.arange(started, started + 4))
+        assert fresh.episodes_started == 4
+        resumed.train(3, checkpoint_every=1, export=False)
+        assert (run / "model_2.pt").is_file() and after.near_miss_lambda == pytest.approx(0.2)
+    finally:
+        resumed.close()
+        fresh.close()
