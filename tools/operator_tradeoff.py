@@ -31,6 +31,7 @@ import json
 import sys
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import output_file
 from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.metrics import mean_difference, near_miss_preset_of, paired_episodes, summarize
 from warehouse_mj.evaluation.report import pyplot, save_png
@@ -167,7 +168,9 @@ def run(folders: list[Path], out: Path, density: str | None, labels: str | None)
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", type=Path, nargs="+", metavar="EVAL_DIR", help="evaluation folders, one point each")
-    parser.add_argument("--out", type=Path, required=True, help="the plot (.png); the points go beside it as .json")
+    parser.add_argument(
+        "--out", type=output_file, required=True, help="the plot (.png); the points go beside it as .json"
+    )
     parser.add_argument("--density", help="the density to plot (default: the folders' only one)")
     parser.add_argument("--labels", help="comma-separated point labels, one per EVAL_DIR (default: policy and preset)")
     args = parser.parse_args()

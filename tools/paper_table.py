@@ -28,6 +28,7 @@ import json
 import sys
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import output_file
 from warehouse_mj.errors import UserError
 from warehouse_mj.evaluation.metrics import mean_difference, paired_episodes
 from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
@@ -210,7 +211,7 @@ def paired_differences(folders: list[Path], near_miss: str) -> list[str]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", type=Path, nargs="+", help="evaluation folders or summary.json files")
-    parser.add_argument("--out", type=Path, required=True, help="the Markdown file to write")
+    parser.add_argument("--out", type=output_file, required=True, help="the Markdown file to write")
     parser.add_argument("--near-miss", default="near_miss", help="our policy in the paper's proposed row")
     parser.add_argument("--dwa", default="dwa")
     parser.add_argument("--ddpg", default="ddpg_binary", help="our policy in the paper's binary-reward DRL row")

@@ -32,6 +32,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
+from warehouse_mj.cli.argtypes import output_file
 from warehouse_mj.env import EnvConfig, WarehouseNavBatch
 from warehouse_mj.planners import DWAConfig, DWAPolicy
 
@@ -254,7 +255,7 @@ def main(argv: list[str] | None = None) -> int:
         "--episodes", type=int, default=30, help="per layout: episodes 0..N-1, the same for every config"
     )
     parser.add_argument("--envs", type=int, default=8, help="environments per layout")
-    parser.add_argument("--out", type=Path, help="JSON-lines results file (appended; done configs skipped)")
+    parser.add_argument("--out", type=output_file, help="JSON-lines results file (appended; done configs skipped)")
     parser.add_argument("--table", type=Path, help="print the Markdown table of a results file and exit")
     parser.add_argument("--time", type=int, metavar="N", help="time act() with N environments (--base settings)")
     parser.add_argument("--time-steps", type=int, default=400)

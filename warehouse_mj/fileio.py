@@ -69,6 +69,49 @@ def read_json(path: Path, what: str) -> Any:
         raise UserError(f"{path} is not a readable {what}: {one_line(exc, 120)}") from None
 
 
+def check_output_dir(path: Path, option: str = "--out") -> None:
+    """One-line UserError unless ``path`` is a folder or one can be made there; creates nothing lasting.
+
+    Checked before any work starts, so an output path under a file, or under a folder this user
+    cannot write, costs the user one line and exit 2 instead of a crash at the end of a long run.
+    ``option`` names the flag in the message ("" when argparse names it itself).
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise UserError(f"{_named(option, path)} exists and is not a folder")
+    _check_creatable(path, _named(option, path))
+
+
+def check_output_file(path: Path, option: str = "--out") -> None:
+    """One-line UserError unless a file can be written at ``path`` (its folder exists or can be made)."""
+    path = Path(path)
+    if path.is_dir():
+        raise UserError(f"{_named(option, path)} is a folder; give a file name")
+    _check_creatable(path.parent if str(path.parent) else Path("."), _named(option, path))
+
+
+def _named(option: str, path: Path) -> str:
+    return f"{option} {path}" if option else str(path)
+
+
+def _check_creatable(folder: Path, subject: str) -> None:
+    """The nearest existing ancestor of ``folder`` (itself, if it exists) must be a folder a file can be made in.
+
+    Probed with a temporary file that is gone at once: permission bits do not tell for root,
+    read-only mounts or /proc, a real attempt does.
+    """
+    ancestor = folder.absolute()
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise UserError(f"cannot write {subject}: {ancestor} is not a folder")
+    try:
+        with tempfile.TemporaryFile(dir=ancestor):
+            pass
+    except OSError as exc:
+        raise UserError(f"cannot write {subject}: {ancestor}: {exc.strerror or one_line(exc)}") from None
+
+
 def check_markdown_path(path: Path, option: str = "--out") -> None:
     """One-line UserError unless ``path`` names a .md file (a report's .json goes beside it)."""
     if Path(path).suffix != ".md":
@@ -93,6 +136,7 @@ def run_report_tool(out: Path, build: Callable[[], tuple[str, Any]]) -> int:
     """
     try:
         check_markdown_path(out)
+        check_output_file(out)
         text, document = build()
         write_markdown_with_json(out, text, document)
     except UserError as exc:

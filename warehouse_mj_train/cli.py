@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 from warehouse_mj import validation
-from warehouse_mj.cli.argtypes import non_negative_int, positive_int
+from warehouse_mj.cli.argtypes import non_negative_int, output_dir, positive_int
 from warehouse_mj.densities import PEOPLE_BEHAVIOURS
 from warehouse_mj.errors import UserError
 
@@ -68,7 +67,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="DDPG: training minutes between checkpoints (default: the preset's)",
     )
     parser.add_argument("--resume", action="store_true", help="continue the run in --out from its newest checkpoint")
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="run folder (checkpoints, logs, ONNX)")
+    parser.add_argument(
+        "--out", type=output_dir, required=True, metavar="DIR", help="run folder (checkpoints, logs, ONNX)"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (one line per checkpoint instead)")
 
 

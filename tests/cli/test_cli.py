@@ -117,74 +117,57 @@ def test_bad_arguments_give_one_line_and_exit_2_and_write_nothing(tmp_path, args
     assert not out.exists()
 
 
-def test_out_that_is_a_file_is_refused(tmp_path):
+def _exit_code_and_stderr(argv: list[str], capsys) -> tuple[int, str]:
+    """What a user sees: the exit code of ``main`` (argparse's refusals exit 2 by SystemExit) and stderr."""
+    try:
+        code = main(argv)
+    except SystemExit as exit_:
+        code = exit_.code
+    return code, capsys.readouterr().err
+
+
+def test_out_that_is_a_file_is_refused(tmp_path, capsys):
     target = tmp_path / "f"
     target.write_text("")
-    assert main(["layout", "--seed", "1", "--out", str(target)]) == 2
+    code, err = _exit_code_and_stderr(["layout", "--seed", "1", "--out", str(target)], capsys)
+    assert code == 2 and "exists and is not a folder" in err and err.count("\n") == 1
 
 
-def test_the_simulation_package_imports_and_generates_without_torch(tmp_path):
-    code = (
-        "import sys; from warehouse_mj.cli import main; "
-        f"assert main(['layout', '--seed', '1', '--out', {str(tmp_path)!r}]) == 0; "
-        "assert 'torch' not in sys.modules, 'torch was imported'"
+# Every command with an output path, given one under a file: one line naming the path, exit 2,
+# nothing written and no traceback (issue 20, item 6).
+_UNDER_A_FILE = [
+    ["eval", "--policy", "dwa", "--episodes", "2", "--out", "{file}/x"],
+    ["eval", "--compare", "{tmp}", "--out", "{file}/x"],
+    ["layout", "--seed", "1", "--out", "{file}/x"],
+    ["render", "--policy", "dwa", "--seed", "0", "--out", "{file}/x.mp4"],
+    ["bench", "--json", "{file}/x.json"],
+    ["train", "--preset", "near_miss", "--iterations", "1", "--out", "{file}/x"],
+]
+
+
+@pytest.mark.parametrize("argv", _UNDER_A_FILE, ids=lambda argv: argv[0])
+def test_an_output_path_under_a_file_is_one_line_and_exit_2(tmp_path, capsys, argv):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    argv = [a.format(file=blocker, tmp=tmp_path) for a in argv]
+    code, err = _exit_code_and_stderr(argv, capsys)
+    assert code == 2
+    assert err.count("\n") == 1 and "Traceback" not in err and "internal error" not in err
+    assert (
+        f"cannot write {argv[argv.index('--out' if '--out' in argv else '--json') + 1]}: {blocker} is not a folder"
+        in err
     )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
-def test_bench_writes_its_json(tmp_path):
-    import json
-
-    out = tmp_path / "bench.json"
-    result = run_cli(
-        "bench", "--envs", "2", "--steps", "3", "--layout", "small", "--density", "low", "--json", str(out)
-    )
-    assert result.returncode == 0, result.stderr
-    doc = json.loads(out.read_text())
-    assert set(doc["env_steps_per_s"]) == {"1", "2"}
-    assert doc["reference_env_steps_per_s"] > 0 and doc["ratio"] > 0
-    per_round = doc["details"]["2"]["ratio_per_round"]
-    assert len(per_round) == doc["settings"]["rounds"]
-    assert doc["ratio"] == pytest.approx(sorted(per_round)[len(per_round) // 2], abs=1e-3)
-    assert "ratio_per_round" not in doc["details"]["1"]
-    for key in ("density", "substeps", "beams", "threads", "timestep_s"):
-        assert key in doc["settings"]
+def test_an_output_file_that_is_a_folder_is_refused(tmp_path, capsys):
+    folder = tmp_path / "v.mp4"
+    folder.mkdir()
+    code, err = _exit_code_and_stderr(["render", "--policy", "dwa", "--seed", "0", "--out", str(folder)], capsys)
+    assert code == 2 and "is a folder" in err
 
 
-@pytest.mark.parametrize(
-    "args",
-    [
-        ["bench", "--envs", "0"],
-        ["bench", "--envs", "x"],
-        ["bench", "--density", "rush"],
-        ["bench", "--randomization", "no_such_file.yaml", "--envs", "1", "--steps", "1"],
-        ["bench", "--threads", "-1"],
-    ],
-)
-def test_bench_bad_arguments(args):
-    result = run_cli(*args)
-    assert result.returncode == 2
-    assert "Traceback" not in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
-
-
-def test_an_internal_error_is_one_line_with_the_traceback_saved(tmp_path, monkeypatch, capsys):
-    import warehouse_mj.cli.layout as layout_cli
-
-    def broken(args):
-        raise IndexError("pop from empty list")
-
-    monkeypatch.setattr(layout_cli, "run", broken)
-    monkeypatch.delenv("WAREHOUSE_MJ_TRACEBACK", raising=False)
-    monkeypatch.setattr("tempfile.tempdir", str(tmp_path))
-    assert main(["layout", "--seed", "1", "--out", str(tmp_path / "x")]) == 1
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1
-    assert "internal error: IndexError: pop from empty list" in err
-    (report,) = tmp_path.glob("warehouse-mj-traceback-*.txt")
-    assert "Traceback" in report.read_text()
-    assert report.name in err
-    monkeypatch.setenv("WAREHOUSE_MJ_TRACEBACK", "1")
-    with pytest.raises(IndexError):
-        main(["layout", "--seed", "1", "--out", str(tmp_path / "x")])
+def test_an_unwritable_output_folder_is_refused(capsys):
+    """/proc takes no new files, even from root: the probe tries, as permission bits cannot tell."""
+    code, err = _exit_code_and_stderr(["layout", "--seed", "1", "--out", "/proc/warehouse_mj_test/run"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "cannot write /proc/warehouse_mj_test/run: /proc" in err

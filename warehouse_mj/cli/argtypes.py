@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
+from warehouse_mj.fileio import check_output_dir, check_output_file
 
 
 def _checked(check, *args, **kwargs):
@@ -42,6 +44,20 @@ def positive_seconds(text: str) -> float:
     except ValueError:
         raise argparse.ArgumentTypeError(f"invalid number of seconds: {text!r}") from None
     return _checked(validation.positive, value)
+
+
+def output_dir(text: str) -> Path:
+    """A folder to write into: one that exists, or one that can be made (nothing is created yet)."""
+    path = Path(text)
+    _checked(check_output_dir, path, option="")
+    return path
+
+
+def output_file(text: str) -> Path:
+    """A file to write: its folder exists or can be made, and it is not a folder itself."""
+    path = Path(text)
+    _checked(check_output_file, path, option="")
+    return path
 
 
 def choice_list(choices: tuple[str, ...]):

@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
-from pathlib import Path
 
-from warehouse_mj.cli.argtypes import non_negative_int, positive_int
+from warehouse_mj.cli.argtypes import non_negative_int, output_file, positive_int
 from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
 
@@ -30,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=1,
         help="worker processes for batches of 2+ environments (default 1: one batch, physics on all cores)",
     )
-    parser.add_argument("--json", type=Path, metavar="FILE", help="also write the result to FILE")
+    parser.add_argument("--json", type=output_file, metavar="FILE", help="also write the result to FILE")
     parser.add_argument(
         "--train",
         action="store_true",

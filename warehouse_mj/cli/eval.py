@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from warehouse_mj.cli.argtypes import choice_list, non_negative_int, positive_int
+from warehouse_mj.cli.argtypes import choice_list, non_negative_int, output_dir, positive_int
 from warehouse_mj.cli.episode_args import add_people_option
 from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
@@ -18,7 +18,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     what = parser.add_mutually_exclusive_group(required=True)
     what.add_argument("--policy", help="dwa, a training checkpoint (.pt) or an exported ONNX policy (.onnx)")
     what.add_argument("--compare", nargs="+", type=Path, metavar="DIR", help="merge finished evaluation folders")
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for episodes.jsonl and reports")
+    parser.add_argument(
+        "--out", type=output_dir, required=True, metavar="DIR", help="folder for episodes.jsonl and reports"
+    )
     parser.add_argument(
         "--episodes", type=positive_int, default=1000, help="episodes per density (default: %(default)s)"
     )

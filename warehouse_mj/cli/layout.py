@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
-from pathlib import Path
 
-from warehouse_mj.cli.argtypes import DeprecatedAlias
+from warehouse_mj.cli.argtypes import DeprecatedAlias, output_dir
 from warehouse_mj.layout.params import DEFAULT_PRESET, PRESETS, LayoutParams
 
 _UNIT_SUFFIXES = ("_m",)
@@ -64,7 +63,9 @@ def layout_params_from_args(args: argparse.Namespace) -> LayoutParams:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``warehouse-mj layout``."""
     parser.add_argument("--seed", type=int, required=True, help="layout seed (non-negative integer)")
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder to write the three files into")
+    parser.add_argument(
+        "--out", type=output_dir, required=True, metavar="DIR", help="folder to write the three files into"
+    )
     add_layout_arguments(parser)
 
 

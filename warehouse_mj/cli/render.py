@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import math
 import re
-import tempfile
 from pathlib import Path
 
 from warehouse_mj.cli.argtypes import positive_int, positive_seconds
@@ -84,24 +83,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _check_out(out: Path) -> None:
     """One-line UserError unless ``out`` and its contact sheet can be created; writes nothing."""
     from warehouse_mj.errors import UserError
+    from warehouse_mj.fileio import check_output_file
     from warehouse_mj.render.recorder import sheet_path_for
 
     for target in (out, sheet_path_for(out)):
         if target.is_dir():
             raise UserError(f"--out {target} is a folder")
-    folder = out.parent if str(out.parent) else Path(".")
-    existing = folder
-    while not existing.exists():
-        if existing.parent == existing:
-            break
-        existing = existing.parent
-    if not existing.is_dir():
-        raise UserError(f"cannot write {out}: {existing} is not a folder")
-    try:
-        with tempfile.TemporaryFile(dir=existing):
-            pass
-    except OSError as exc:
-        raise UserError(f"cannot write into {existing}: {exc.strerror or exc}") from None
+    check_output_file(out, option="")
 
 
 def run(args: argparse.Namespace) -> int:
