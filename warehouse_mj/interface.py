@@ -88,6 +88,34 @@ class PeopleAwareness:
     giving_way: np.ndarray
 
 
+@dataclass(frozen=True)
+class ObstacleTruth:
+    """One environment's people, AGVs and debris now: ground truth no policy sees, arrays of length K.
+
+    For consumers that explain what happened (why a collision came about, what was in view),
+    so that none reads a batch's insides. ``ids`` are the obstacles' MuJoCo body names
+    (``person_3``, ``agv_0``, ``debris_1``: the ``other_id`` of a collision), people first, then
+    AGVs, then the debris placed this episode; ``kinds`` are their ``COLLISION_KINDS``. Positions
+    in the world frame (m), headings (rad: a person's walking direction, an AGV's or a box's
+    yaw), velocities (m/s, over the last control period; debris 0). ``attentive`` and ``noticed``
+    are the people's (see ``PeopleAwareness``), False for AGVs and debris. The body's size and
+    shape are the model's (``NavBatch.physics_model``, the geom named like the body).
+    """
+
+    ids: tuple[str, ...]
+    kinds: tuple[str, ...]
+    xy_m: np.ndarray  # (K, 2)
+    yaw_rad: np.ndarray  # (K,)
+    velocity_mps: np.ndarray  # (K, 2)
+    attentive: np.ndarray  # (K,) bool
+    noticed: np.ndarray  # (K,) bool
+
+    def __post_init__(self) -> None:
+        for value in vars(self).values():
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+
+
 @runtime_checkable
 class NavBatch(Protocol):
     """N navigation environments stepped together: the interface every consumer reads.
@@ -143,11 +171,22 @@ class NavBatch(Protocol):
         ...
 
     def physics_state(self, env: int) -> np.ndarray:
-        """Environment ``env``'s full physics state (``mujoco.mjtState.mjSTATE_FULLPHYSICS``)."""
+        """Environment ``env``'s state now, as ``mujoco.mjtState.mjSTATE_INTEGRATION``, for rendering and viewers.
+
+        Restore it with ``mj_setState(model, data, state, mjSTATE_INTEGRATION)`` into an MjData
+        of ``physics_model(env)``. INTEGRATION, not FULLPHYSICS: people, AGVs and debris are mocap
+        bodies, and only this spec carries their poses (``mocap_pos``, ``mocap_quat``) besides
+        time, qpos, qvel and the controls. The obstacles are posed where their simulations have
+        them at the state's time.
+        """
         ...
 
     def people_awareness(self, env: int) -> PeopleAwareness:
         """Which of environment ``env``'s people are attentive, have noticed the robot, give way now."""
+        ...
+
+    def obstacles(self, env: int) -> ObstacleTruth:
+        """Environment ``env``'s people, AGVs and placed debris now: ground truth, read-only."""
         ...
 
     def close(self) -> None:

@@ -443,53 +443,87 @@ class NearMissEvents:
     once, not on every crossing. A visit is an event when it ends without a collision during it, or
     when the episode is closed (``finish``) while it is still on without one. A visit with a
     collision is a collision, not a near-miss.
+
+    A visit already on when the episode starts (``reset`` with the spawn clearance) is the spawn
+    pose, not something the robot did: it is counted in ``spawn_visits``, never as an event; a new
+    visit after the robot has left the zone is. Each event is attributed to what was nearest at
+    the visit's least clearance (``kinds``: the clearance sensors' kind indices, in the order of
+    ``interface.COLLISION_KINDS``), counted in ``counts_by_kind``.
     """
 
-    def __init__(self, num_envs: int, cfg: NearMissConfig) -> None:
+    def __init__(self, num_envs: int, cfg: NearMissConfig, kinds: int = 1) -> None:
         self.num_envs = int(num_envs)
         self.cfg = cfg
         self.counts = np.zeros(self.num_envs, dtype=np.int64)
+        self.counts_by_kind = np.zeros((self.num_envs, int(kinds)), dtype=np.int64)
+        self.spawn_visits = np.zeros(self.num_envs, dtype=np.int64)
         self.in_zone = np.zeros(self.num_envs, dtype=bool)
         self._collided_in_visit = np.zeros(self.num_envs, dtype=bool)
+        self._spawn_visit = np.zeros(self.num_envs, dtype=bool)
+        self._visit_min_m = np.full(self.num_envs, np.inf)
+        self._visit_kind = np.zeros(self.num_envs, dtype=np.int64)
+        self._rows = np.arange(self.num_envs)
 
-    def reset(self, ids: npt.ArrayLike | None = None) -> None:
-        """Start new episodes for these envs (all when None): zero counts, no visit on."""
+    def reset(self, ids: npt.ArrayLike | None = None, clearance_m: npt.ArrayLike | None = None) -> None:
+        """Start new episodes for these envs (all when None): zero counts.
+
+        ``clearance_m`` (one per env of ``ids``) is the clearance at the spawn pose: below the
+        event threshold, a spawn visit is on, which ends without an event.
+        """
         index = slice(None) if ids is None else np.asarray(ids)
         self.counts[index] = 0
-        self.in_zone[index] = False
+        self.counts_by_kind[index] = 0
+        self.spawn_visits[index] = 0
         self._collided_in_visit[index] = False
+        self._visit_min_m[index] = np.inf
+        spawn = False if clearance_m is None else np.asarray(clearance_m, dtype=float) < self.cfg.event_clearance_m
+        self.in_zone[index] = spawn
+        self._spawn_visit[index] = spawn
+        self.spawn_visits[index] = spawn
 
-    def update(self, clearance_m: npt.ArrayLike, collided: npt.ArrayLike) -> IntArray:
-        """Advance one step; return (N,) events completed this step (0 or 1 each)."""
+    def update(
+        self, clearance_m: npt.ArrayLike, collided: npt.ArrayLike, nearest_kind: npt.ArrayLike | None = None
+    ) -> IntArray:
+        """Advance one step; return (N,) events completed this step (0 or 1 each).
+
+        ``nearest_kind`` (N,) is the kind index of what the clearance was measured to (0 when None).
+        """
         clearance = np.asarray(clearance_m, dtype=float)
         hit = np.asarray(collided, dtype=bool)
         if clearance.shape != (self.num_envs,) or hit.shape != (self.num_envs,):
             raise ValueError(f"clearance_m and collided must have shape ({self.num_envs},)")
         entering = ~self.in_zone & (clearance < self.cfg.event_clearance_m)
         self._collided_in_visit[entering] = False
+        self._visit_min_m[entering] = np.inf
         self.in_zone |= entering
         self._collided_in_visit |= self.in_zone & hit
+        deeper = self.in_zone & (clearance < self._visit_min_m)
+        self._visit_min_m[deeper] = clearance[deeper]
+        if nearest_kind is not None:
+            self._visit_kind[deeper] = np.asarray(nearest_kind)[deeper]
         leaving = self.in_zone & (clearance > self.cfg.event_clearance_m + self.cfg.event_hysteresis_m)
-        events = leaving & ~self._collided_in_visit
-        self.in_zone &= ~leaving
-        self._collided_in_visit &= ~leaving
+        return self._close(leaving)
+
+    def _close(self, ending: BoolArray) -> IntArray:
+        """End the visits of ``ending``: count the events among them, clear their visit state."""
+        events = ending & ~self._collided_in_visit & ~self._spawn_visit
         self.counts += events
+        self.counts_by_kind[self._rows[events], self._visit_kind[events]] += 1
+        self.in_zone &= ~ending
+        self._collided_in_visit &= ~ending
+        self._spawn_visit &= ~ending
         return events.astype(np.int64)
 
     def finish(self, ids: npt.ArrayLike | None = None) -> IntArray:
         """Close the episodes of these envs (all when None).
 
-        A visit still on without a collision is an event. Returns (N,) events completed now (0
-        outside ``ids``), aligned like update's. Counts stay until ``reset``; a second finish adds
-        nothing.
+        A visit still on without a collision (and not the spawn's) is an event. Returns (N,)
+        events completed now (0 outside ``ids``), aligned like update's. Counts stay until
+        ``reset``; a second finish adds nothing.
         """
         mask = np.zeros(self.num_envs, dtype=bool)
         mask[slice(None) if ids is None else np.asarray(ids)] = True
-        events = mask & self.in_zone & ~self._collided_in_visit
-        self.counts += events
-        self.in_zone &= ~mask
-        self._collided_in_visit &= ~mask
-        return events.astype(np.int64)
+        return self._close(mask & self.in_zone)
 
 
 # ----- offline analysis -------------------------------------------------------------------------

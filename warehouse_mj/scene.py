@@ -170,6 +170,16 @@ def build_scene_spec(layout: Layout, robot: RobotSpec, options: SceneOptions) ->
     return spec
 
 
+def body_names(people: int, agvs: int, debris: int) -> list[str]:
+    """The bodies the robot's clearance and contact sensors measure to, in the sensors' order."""
+    return (
+        [STRUCTURE_BODY]
+        + [f"person_{k}" for k in range(people)]
+        + [f"agv_{k}" for k in range(agvs)]
+        + [f"debris_{k}" for k in range(debris)]
+    )
+
+
 def index_scene(model: mujoco.MjModel, robot: RobotSpec, options: SceneOptions) -> SceneIndex:
     """Look up every id and address the environment's per-step loop uses."""
 
@@ -177,12 +187,7 @@ def index_scene(model: mujoco.MjModel, robot: RobotSpec, options: SceneOptions) 
         return int(model.sensor_adr[model.sensor(name).id])
 
     lidar_names = [assets.lidar_name(k) for k in range(robot.lidar_beams)]
-    body_names = (
-        [STRUCTURE_BODY]
-        + [f"person_{k}" for k in range(options.people)]
-        + [f"agv_{k}" for k in range(options.agvs)]
-        + [f"debris_{k}" for k in range(options.debris)]
-    )
+    bodies = body_names(options.people, options.agvs, options.debris)
     root = model.joint(assets.ROBOT_ROOT_JOINT)
 
     def mocap(prefix: str, count: int) -> np.ndarray:
@@ -200,9 +205,9 @@ def index_scene(model: mujoco.MjModel, robot: RobotSpec, options: SceneOptions) 
         lidar_adr=np.array([adr(n) for n in lidar_names]),
         wheel_vel_adr=np.array([adr(assets.LEFT_WHEEL_VEL_SENSOR), adr(assets.RIGHT_WHEEL_VEL_SENSOR)]),
         bumper_adr=adr(assets.BUMPER_SENSOR),
-        clearance_adr=np.array([adr(f"clearance_{b}") for b in body_names]),
+        clearance_adr=np.array([adr(f"clearance_{b}") for b in bodies]),
         people_clearance_adr=np.array([adr(f"clearance_person_{k}") for k in range(options.people)], dtype=np.int64),
-        touch_adr=np.array([adr(f"touch_{b}") for b in body_names]),
+        touch_adr=np.array([adr(f"touch_{b}") for b in bodies]),
         people_mocap=mocap("person", options.people),
         agv_mocap=mocap("agv", options.agvs),
         debris_mocap=mocap("debris", options.debris),

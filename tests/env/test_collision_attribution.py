@@ -188,7 +188,7 @@ def test_an_environment_s_people_react_the_same_alone_or_in_a_batch():
         ({"people_behaviour": "sleepy"}, "unknown people behaviour 'sleepy'"),
         ({"people_settings": {"reaction_time_range_s": [-0.2, 0.5]}}, "reaction_time_range_s"),
         ({"people_settings": {"reaction_s": 0.5}}, "unknown people setting 'reaction_s'"),
-        ({"standing_time_s": -1.0}, "standing_time_s"),
+        ({"standing_speed_mps": -1.0}, "standing_speed_mps"),
     ],
 )
 def test_bad_people_settings_get_a_one_line_error(change, message):

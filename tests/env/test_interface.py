@@ -30,6 +30,7 @@ _METHODS = (
     "state",
     "route_m",
     "people_awareness",
+    "obstacles",
     "physics_model",
     "physics_state",
     "close",
@@ -79,7 +80,7 @@ def test_both_batches_satisfy_the_interface(small_config, kind):
         np.testing.assert_allclose(route[-1], env.state().goal_xy_m[1], atol=1e-9)
         model = env.physics_model(0)
         assert isinstance(model, mujoco.MjModel)
-        assert len(env.physics_state(0)) == mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        assert len(env.physics_state(0)) == mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION)
     finally:
         env.close()
 

@@ -244,7 +244,7 @@ def test_table_has_the_people_column_and_the_collision_section():
     headline_end = table.index("## Collisions by what was hit")
     assert table.index("## Density: high") < headline_end < table.index("## People: change against the default mix")
     section = table[headline_end:]
-    assert "0.1 m/s" in section and "0.5 s" in section
+    assert "0.1 m/s" in section and "just braked" in section
     assert (
         "| Navigation strategy | Randomization | People | Density | Collisions (%) | Person (%) | AGV (%) "
         "| Debris (%) | Static (%) | Robot moving (%) | Robot standing (%) | Median closing speed (m/s) |"

@@ -571,3 +571,40 @@ def test_partial_field_of_view_scanner(robot: RobotSpec, cfg: NearMissConfig, dt
     behind = cast(fov, circles=(((-1.0, 0.0), 0.25),))
     assert np.all(behind < 0)
     assert run_two_scans(fov, cfg, dt_s, behind, behind).penalty[0] == 0.0
+
+
+# ----- the spawn pose and what was nearest (issue 20, item 3) ----------------------------------
+
+
+def test_a_visit_on_at_the_spawn_is_no_event_but_the_next_visit_is(cfg: NearMissConfig) -> None:
+    events = NearMissEvents(2, cfg)
+    events.reset(None, np.array([0.2, 1.0]))  # env 0 was put 0.2 m from a dock
+    assert events.spawn_visits.tolist() == [1, 0] and events.in_zone.tolist() == [True, False]
+    completed = [events.update(np.array([c, 1.0]), np.array([False, False]))[0] for c in (0.25, 0.34, 0.6)]
+    assert completed == [0, 0, 0]  # leaving the spawn visit (above 0.35) is no event
+    assert events.counts.tolist() == [0, 0]
+    events.update(np.array([0.2, 1.0]), np.array([False, False]))  # back in: the robot did this
+    assert events.update(np.array([0.6, 1.0]), np.array([False, False])).tolist() == [1, 0]
+    assert events.counts.tolist() == [1, 0] and events.spawn_visits.tolist() == [1, 0]
+
+
+def test_a_spawn_visit_still_on_at_the_end_is_no_event_and_reset_clears_it(cfg: NearMissConfig) -> None:
+    events = NearMissEvents(1, cfg)
+    events.reset(np.array([0]), np.array([0.1]))
+    events.update(np.array([0.2]), np.array([False]))
+    assert events.finish(np.array([0])).tolist() == [0] and events.counts.tolist() == [0]
+    events.reset(np.array([0]), np.array([1.0]))
+    assert events.spawn_visits.tolist() == [0]
+    events.update(np.array([0.2]), np.array([False]))
+    assert events.finish(np.array([0])).tolist() == [1]  # a visit of the robot's own, still on
+
+
+def test_an_event_is_attributed_to_what_was_nearest_at_its_least_clearance(cfg: NearMissConfig) -> None:
+    person, agv, static = 0, 1, 3  # indices in interface.COLLISION_KINDS order
+    events = NearMissEvents(1, cfg, kinds=4)
+    for clearance, kind in ((0.28, static), (0.12, person), (0.2, static), (0.5, static)):
+        events.update(np.array([clearance]), np.array([False]), np.array([kind]))
+    events.update(np.array([0.25]), np.array([False]), np.array([agv]))
+    events.finish(np.array([0]))
+    assert events.counts_by_kind.tolist() == [[1, 1, 0, 0]]  # the first visit's deepest point was a person
+    assert events.counts_by_kind.sum() == events.counts.sum()

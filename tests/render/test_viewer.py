@@ -12,6 +12,7 @@ import pytest
 from warehouse_mj import assets
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.evaluation.runner import EvalSpec, Task, run_task
+from warehouse_mj.obstacles import AGVConfig
 from warehouse_mj.policies import load_policy
 from warehouse_mj.render.recorder import eval_episode, eval_episode_env
 from warehouse_mj.render.viewer import VIEW_ELEVATION_DEG, VIEWER_ZOOM_FACTOR, EpisodeViewerEnv
@@ -48,7 +49,7 @@ def _simulation_data(batch) -> mujoco.MjData:
     """The batch's physics now, decoded independently of the adapter."""
     model = batch.physics_model(0)
     data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, batch.physics_state(0), mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_setState(model, data, batch.physics_state(0), mujoco.mjtState.mjSTATE_INTEGRATION)
     mujoco.mj_kinematics(model, data)
     return data
 
@@ -73,6 +74,27 @@ def test_the_picture_is_the_simulation_step_after_step(batch):
     for name, spec in viewer_env.observation_spec().items():
         spec.validate(time_step.observation[name])
     viewer_env.action_spec().validate(viewer_env.act(time_step))
+    viewer_env.close()
+
+
+def test_the_viewer_shows_the_people_and_agvs_where_the_simulation_has_them(batch):
+    """The display copy's obstacles stand on the floor at the obstacle simulations' poses, not parked."""
+    world = batch.worlds[0]  # the ground truth: the people's and AGVs' own simulations
+    people, agvs = world.people.num_people, world.agvs.num_agvs
+    assert people and agvs, "the episode has no people or no AGVs to check"
+    person_z_m = 0.5 * batch.config.people_config().height_m
+    agv_z_m = 0.5 * AGVConfig().height_m
+    viewer_env = _viewer_env(batch, load_policy("dwa", 1, batch.robot, batch.control_period_s))
+    time_step = viewer_env.reset()
+    model, data = viewer_env.physics.model.ptr, viewer_env.physics.data.ptr
+    for _ in range(4):
+        time_step = viewer_env.step(viewer_env.act(time_step))
+        person_xpos = np.array([data.xpos[model.body(f"person_{k}").id] for k in range(people)])
+        agv_xpos = np.array([data.xpos[model.body(f"agv_{k}").id] for k in range(agvs)])
+        np.testing.assert_allclose(person_xpos[:, :2], world.people.xy[0], atol=1e-6)
+        np.testing.assert_allclose(person_xpos[:, 2], person_z_m, atol=1e-6)
+        np.testing.assert_allclose(agv_xpos[:, :2], world.agvs.xy[0], atol=1e-6)
+        np.testing.assert_allclose(agv_xpos[:, 2], agv_z_m, atol=1e-6)
     viewer_env.close()
 
 

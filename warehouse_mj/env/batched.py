@@ -27,7 +27,15 @@ from warehouse_mj.env.rewards import RewardContext, compute_rewards
 from warehouse_mj.env.world import PhysicsWorld, load_layouts, route_mujoco_warnings
 from warehouse_mj.errors import UserError
 from warehouse_mj.geometry import wrap_angle, yaw_of
-from warehouse_mj.interface import ActionSpace, NavState, Observation, PeopleAwareness, StepResult
+from warehouse_mj.interface import (
+    COLLISION_KINDS,
+    ActionSpace,
+    NavState,
+    Observation,
+    ObstacleTruth,
+    PeopleAwareness,
+    StepResult,
+)
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonitor, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK, normalize_scan, write_proprio
 from warehouse_mj.obstacles import obstacle_counts
@@ -129,7 +137,7 @@ class WarehouseNavBatch(ActionSpace):
         self.ranges_m = np.zeros((n, beams), dtype=np.float32)  # float32: mm steps at 12 m, half the traffic
         self.proprio = np.zeros((n, PROPRIO_DIM), dtype=np.float32)
         self.monitor = NearMissMonitor(self.near_miss_config, self.robot, n, self.control_period_s)
-        self.events = NearMissEvents(n, self.near_miss_config)
+        self.events = NearMissEvents(n, self.near_miss_config, kinds=len(COLLISION_KINDS))
         self.follower = RouteFollower(n, config.lookahead_m)
         self.noise_rng = BatchRNG(n) if self.randomization.maximum("lidar_noise_std_m") > 0 else None
         self.dropout_rng = BatchRNG(n) if self.randomization.maximum("lidar_dropout_fraction") > 0 else None
@@ -149,6 +157,7 @@ class WarehouseNavBatch(ActionSpace):
         self.speed = np.zeros(n)
         self.yaw_rate = np.zeros(n)
         self.clearance_m = np.full(n, np.inf)
+        self.nearest_kind = np.zeros(n, dtype=np.int64)  # COLLISION_KINDS index of what clearance_m is to
         # Ground truth to the nearest person (inf without people), written in place every step.
         self.person_clearance_m = np.full(n, np.inf)
         self.has_people = np.zeros(n, dtype=bool)
@@ -200,9 +209,9 @@ class WarehouseNavBatch(ActionSpace):
         for env in ids:
             self.collisions[env] = None
         self.monitor.reset(ids)
-        self.events.reset(ids)
         self.stats.reset(ids)
         self._read_sensors(ids)
+        self.events.reset(ids, self.clearance_m[ids])  # a spawn pose in the event zone is no event
         self.scan_stack[ids] = self._normalized_scan(self.ranges_m[ids])[:, None, :]
         _, self.remaining_m[ids] = self._follow(ids)
 
@@ -225,7 +234,10 @@ class WarehouseNavBatch(ActionSpace):
             self.xy[glob] = qpos[:, idx.root_qpos : idx.root_qpos + 2]
             self.yaw[glob] = yaw_of(qpos[:, idx.root_qpos + 3 : idx.root_qpos + 7])
             self.speed[glob], self.yaw_rate[glob] = self.drive.body_velocity(data[:, world.wheel_vel])
-            self.clearance_m[glob] = data[:, world.clearance].min(axis=1)
+            clearance = data[:, world.clearance]
+            nearest = clearance.argmin(axis=1)
+            self.clearance_m[glob] = np.take_along_axis(clearance, nearest[:, None], axis=1)[:, 0]
+            self.nearest_kind[glob] = world.body_kinds[nearest]
             if world.counts.people:
                 self._read_person_clearance(world, data, glob, ids is None)
         no_return = self.robot.lidar_no_return_m
@@ -331,7 +343,7 @@ class WarehouseNavBatch(ActionSpace):
         goal_distance = np.hypot(to_goal[:, 0], to_goal[:, 1])
         success = (goal_distance < self.config.goal_tolerance_m) & ~collided & ~faulted
         timeout = (stats.time_s >= self.timeout_s - 1e-9) & ~collided & ~success & ~faulted
-        new_events = self.events.update(self.clearance_m, collided)
+        new_events = self.events.update(self.clearance_m, collided, self.nearest_kind)
         ctx = RewardContext(progress_m=prev_remaining - self.remaining_m, success=success, collision=collided)
         reward, terms = compute_rewards(ctx, self.config.reward_weights)
         penalty = near.penalty
@@ -387,6 +399,10 @@ class WarehouseNavBatch(ActionSpace):
                     "outcome": outcome,
                     "time_s": float(self.stats.time_s[env]),
                     "near_misses": int(self.events.counts[env]),
+                    "near_misses_by_kind": dict(
+                        zip(COLLISION_KINDS, self.events.counts_by_kind[env].tolist(), strict=True)
+                    ),
+                    "spawn_visits": int(self.events.spawn_visits[env]),
                     "min_clearance_m": float(self.stats.min_clearance_m[env]),
                     # to people alone, at most the sensors' cutoff (5 m: "at least 5 m"); None without people
                     "min_person_clearance_m": (
@@ -445,8 +461,18 @@ class WarehouseNavBatch(ActionSpace):
         return self.worlds[self.world_of_env[env]].model_copy(int(self.local_of_env[env]))
 
     def physics_state(self, env: int) -> np.ndarray:
-        """Environment ``env``'s full physics state (``mujoco.mjtState.mjSTATE_FULLPHYSICS``)."""
+        """Environment ``env``'s ``mujoco.mjtState.mjSTATE_INTEGRATION`` state, mocap obstacles included.
+
+        Before its first reset an environment's obstacles have no poses to give: refused, as in
+        ``physics_model``.
+        """
+        self._plan(env)
         return self.worlds[self.world_of_env[env]].full_state(int(self.local_of_env[env]))
+
+    def obstacles(self, env: int) -> ObstacleTruth:
+        """Environment ``env``'s people, AGVs and placed debris now (see ``interface.ObstacleTruth``)."""
+        self._plan(env)
+        return self.worlds[self.world_of_env[env]].obstacles(int(self.local_of_env[env]))
 
     def people_awareness(self, env: int) -> PeopleAwareness:
         """Which of environment ``env``'s people are attentive, have noticed the robot and give way now."""

@@ -52,10 +52,10 @@ class EnvConfig:
     people_behaviour: str = DEFAULT_PEOPLE_BEHAVIOUR  # mixed, oblivious or attentive (warehouse_mj.densities)
     attentive_fraction: float | None = None  # an explicit share of attentive people overrides the behaviour's
     people_settings: dict[str, Any] = field(default_factory=dict)  # PeopleConfig fields to change (gait, attention)
-    # Collision attribution: the robot counts as standing when its ground-truth speed stayed below
-    # standing_speed_mps for the standing_time_s before contact (the other came to it).
+    # Collision attribution: the robot counts as standing when its ground-truth speed was below
+    # standing_speed_mps at the start of the contact's control period, whether it had just braked
+    # there or stood for long (the record says how long).
     standing_speed_mps: float = 0.1
-    standing_time_s: float = 0.5
     threads: int = 0  # MuJoCo batch threads (0: all CPUs)
 
     @classmethod
@@ -104,8 +104,7 @@ class EnvConfig:
             if getattr(self, name) is not None:
                 validation.count(getattr(self, name), name, source)
         validation.count(self.threads, "threads", source)
-        for name in ("standing_speed_mps", "standing_time_s"):
-            validation.non_negative(getattr(self, name), name, source)
+        validation.non_negative(self.standing_speed_mps, "standing_speed_mps", source)
         if self.people_behaviour not in PEOPLE_BEHAVIOURS:
             choices = ", ".join(PEOPLE_BEHAVIOURS)
             raise UserError(f"{source}: unknown people behaviour {self.people_behaviour!r}; choose one of {choices}")

@@ -28,7 +28,7 @@ import numpy as np
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
-from warehouse_mj.interface import ActionSpace, NavState, Observation, PeopleAwareness, StepResult
+from warehouse_mj.interface import ActionSpace, NavState, Observation, ObstacleTruth, PeopleAwareness, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 from warehouse_mj.robot import load_robot_spec
@@ -118,7 +118,7 @@ def _worker(
                 env.reset_envs(local_ids, episode_indices)
                 publish()
                 conn.send(("ok", None))
-            elif command in ("state", "route_m", "physics_model", "physics_state", "people_awareness"):
+            elif command in ("state", "route_m", "physics_model", "physics_state", "people_awareness", "obstacles"):
                 conn.send(("ok", getattr(env, command)(*arguments)))
             elif command == "step":
                 _, reward, terminated, truncated, info = env.step(views["actions"][rows].copy())
@@ -250,8 +250,12 @@ class ParallelNavBatch(ActionSpace):
         return self._ask("physics_model", env)
 
     def physics_state(self, env: int) -> np.ndarray:
-        """Environment ``env``'s full physics state (``mujoco.mjtState.mjSTATE_FULLPHYSICS``)."""
+        """Environment ``env``'s ``mujoco.mjtState.mjSTATE_INTEGRATION`` state, mocap included (from its worker)."""
         return self._ask("physics_state", env)
+
+    def obstacles(self, env: int) -> ObstacleTruth:
+        """Environment ``env``'s people, AGVs and placed debris now, from the worker that runs it."""
+        return self._ask("obstacles", env)
 
     def people_awareness(self, env: int) -> PeopleAwareness:
         """Which of environment ``env``'s people are attentive, have noticed the robot, give way now."""

@@ -22,7 +22,7 @@ from warehouse_mj import assets
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.env.plans import EpisodePlan, EpisodeSampler
 from warehouse_mj.env.poses import fill_moving_poses
-from warehouse_mj.interface import COLLISION_KINDS, UNKNOWN_COLLISION_KIND
+from warehouse_mj.interface import COLLISION_KINDS, UNKNOWN_COLLISION_KIND, ObstacleTruth
 from warehouse_mj.layout import Layout, generate_layout, load_layout, preset
 from warehouse_mj.obstacles import (
     AGVConfig,
@@ -37,7 +37,7 @@ from warehouse_mj.planners import RoutePlanner
 from warehouse_mj.randomization import PhysicsFields, RandomizationPreset, apply_physics_draws, latency_steps
 from warehouse_mj.rng import BatchRNG
 from warehouse_mj.robot import RobotSpec
-from warehouse_mj.scene import PARK_Z_M, SceneOptions, build_scene
+from warehouse_mj.scene import PARK_Z_M, SceneOptions, body_names, build_scene
 
 # MuJoCo's instability warnings: any increase of these counters is a fault of that environment.
 _FAULT_WARNINGS = np.array(
@@ -185,20 +185,23 @@ class PhysicsWorld:
         )
         self.warning_counts = np.zeros((n, len(_FAULT_WARNINGS)), dtype=np.int64)
         # Collision attribution: the robot's ground-truth motion at the start of the period, and
-        # how long it has been standing (below standing_speed_mps, sampled every control step).
+        # how long it has been stopped (below standing_speed_mps, sampled every control step).
         self.control_period_s = control_period_s
         self.standing_speed_mps = config.standing_speed_mps
-        self.standing_time_s = config.standing_time_s
         self.robot_xy = np.zeros((n, 2))
         self.robot_velocity_xy = np.zeros((n, 2))
         self.standing_s = np.full(n, np.inf)
-        self.touch_kinds = np.array(
+        # The bodies the clearance and contact sensors measure to, in the sensors' order: the
+        # structure, then people, AGVs and debris; their kinds (COLLISION_KINDS indices) and slots.
+        self.body_names = body_names(counts.people, agvs, counts.debris)
+        self.body_kinds = np.array(
             [COLLISION_KINDS.index("static")]
             + [COLLISION_KINDS.index("person")] * counts.people
             + [COLLISION_KINDS.index("agv")] * agvs
             + [COLLISION_KINDS.index("debris")] * counts.debris
         )
-        self.touch_slots = np.concatenate([[0], np.arange(counts.people), np.arange(agvs), np.arange(counts.debris)])
+        self.body_slots = np.concatenate([[0], np.arange(counts.people), np.arange(agvs), np.arange(counts.debris)])
+        self.debris_placed = np.zeros(n, dtype=np.int64)  # debris slots in use this episode, per environment
         self.home_key = self.model.key(assets.HOME_KEYFRAME).id
         self.mocap_pos[:, :, 2] = PARK_Z_M
         self._scratch: mujoco.MjData | None = None  # for full_state
@@ -265,13 +268,15 @@ class PhysicsWorld:
         """What the robot of each environment in ``local`` touched in the period just advanced.
 
         From the per-body contact sensors, recorded every physics step: the body touched first
-        (at the same physics step, the one closing fastest), its kind (``interface.COLLISION_KINDS``), the
+        (at the same physics step, the one closing fastest), its kind (``interface.COLLISION_KINDS``)
+        and ``other_id`` (its body name: ``person_3``, ``agv_0``, ``debris_1``, ``structure``), the
         robot's speed and the other's at the start of the period (m/s), the closing speed along
         the contact normal (m/s, > 0 approaching), whether the robot was standing (below
-        ``standing_speed_mps`` for the ``standing_time_s`` before; a robot placed at rest at reset
-        counts as standing since), and for a person whether they were attentive and had noticed
-        the robot. An environment whose bumper fired without a body sensor (which the scene
-        does not allow) gets kind UNKNOWN_COLLISION_KIND.
+        ``standing_speed_mps`` at the start of the period, whether it had just braked there or
+        stood for long) and for how long (``robot_stopped_s``, 0 when moving; None when it had not
+        moved since the episode started), and for a person whether they were attentive and had noticed the
+        robot. An environment whose bumper fired without a body sensor (which the scene does not
+        allow) gets kind UNKNOWN_COLLISION_KIND.
         """
         idx = self.index
         out = []
@@ -279,12 +284,15 @@ class PhysicsWorld:
             touch = self.record["sensordata"][row][:, idx.touch_adr]  # (substeps, bodies): contacts found
             robot_v = self.robot_velocity_xy[row]
             hits = np.argwhere(touch > 0.0)
+            stopped_s = float(self.standing_s[row])
             info: dict = {
                 "with": UNKNOWN_COLLISION_KIND,
+                "other_id": None,
                 "robot_speed_mps": float(np.hypot(*robot_v)),
                 "other_speed_mps": 0.0,
                 "closing_speed_mps": 0.0,
-                "robot_standing": bool(self.standing_s[row] >= self.standing_time_s - 1e-9),
+                "robot_standing": stopped_s > 0.0,
+                "robot_stopped_s": stopped_s if math.isfinite(stopped_s) else None,
                 "other_attentive": None,
                 "other_noticed": None,
             }
@@ -299,10 +307,17 @@ class PhysicsWorld:
                     if best is None or closing > best[0]:
                         best = (closing, int(body), other_v)
                 closing, body, other_v = best
-                kind = COLLISION_KINDS[self.touch_kinds[body]]
-                info.update({"with": kind, "other_speed_mps": float(np.hypot(*other_v)), "closing_speed_mps": closing})
+                kind = COLLISION_KINDS[self.body_kinds[body]]
+                info.update(
+                    {
+                        "with": kind,
+                        "other_id": self.body_names[body],
+                        "other_speed_mps": float(np.hypot(*other_v)),
+                        "closing_speed_mps": closing,
+                    }
+                )
                 if kind == "person":
-                    person = int(self.touch_slots[body])
+                    person = int(self.body_slots[body])
                     info["other_attentive"] = bool(self.people.attentive[row, person])
                     info["other_noticed"] = bool(self.people.noticed[row, person])
             out.append(info)
@@ -310,8 +325,8 @@ class PhysicsWorld:
 
     def _body_velocity(self, row: int, body: int) -> np.ndarray:
         """(2,) velocity (m/s) over the last period of the touchable body ``body`` (0: the structure)."""
-        kind = COLLISION_KINDS[self.touch_kinds[body]]
-        slot = int(self.touch_slots[body])
+        kind = COLLISION_KINDS[self.body_kinds[body]]
+        slot = int(self.body_slots[body])
         if kind == "person":
             return self.people.velocity_xy[row, slot].copy()
         if kind == "agv":
@@ -335,10 +350,14 @@ class PhysicsWorld:
             self.fields, local, values, self.substeps * self.timestep_s, self.timestep_s, SENSOR_PIPELINE_STEPS
         )
         keepout = np.array([[[p.start.x_m, p.start.y_m], [p.goal.x_m, p.goal.y_m]] for p in plans])
-        debris = self._place_debris(local, plans, keepout, robot, keepout_m)
+        debris, debris_poses = self._place_debris(local, plans, keepout, robot, keepout_m)
         self.batch.set_const(local)
         self.batch.reset(local, keyframe=np.full(n, self.home_key), stage=mujoco.mjtStage.mjSTAGE_NONE)
         idx = self.index
+        if debris_poses is not None:
+            # after the keyframe reset, which parks every mocap body at the keyframe's pose again
+            self.mocap_pos[local[:, None], idx.debris_mocap] = debris_poses[0]
+            self.mocap_quat[local[:, None], idx.debris_mocap] = debris_poses[1]
         for row, plan in zip(local, plans, strict=True):
             start = plan.start
             self.qpos[row, idx.root_qpos : idx.root_qpos + 7] = [
@@ -373,19 +392,71 @@ class PhysicsWorld:
         self.warning_counts[local] = self.batch.warning[local][:, _FAULT_WARNINGS, 1]
         self.standing_s[local] = np.inf
 
+    # ----- ground truth of one environment's obstacles, for consumers that explain outcomes ------
+    def obstacles(self, local: int) -> ObstacleTruth:
+        """Environment ``local``'s people, AGVs and placed debris now (copies; see ``ObstacleTruth``).
+
+        Positions and headings are the obstacle simulations' at the end of the last control period
+        (what the mocap bodies reach there); debris slots left parked this episode are left out.
+        """
+        people, agvs = self.people, self.agvs
+        placed = int(self.debris_placed[local])
+        debris = self.index.debris_mocap[:placed]
+        debris_quat = self.mocap_quat[local, debris]
+        counts = (people.num_people, agvs.num_agvs, placed)
+        ids = tuple(body_names(*counts)[1:])
+        kinds = ("person",) * counts[0] + ("agv",) * counts[1] + ("debris",) * counts[2]
+        attentive = np.zeros(len(ids), dtype=bool)
+        noticed = np.zeros(len(ids), dtype=bool)
+        attentive[: counts[0]] = people.attentive[local]
+        noticed[: counts[0]] = people.noticed[local]
+        return ObstacleTruth(
+            ids=ids,
+            kinds=kinds,
+            xy_m=np.concatenate([people.xy[local], agvs.xy[local], self.mocap_pos[local, debris, :2]]),
+            yaw_rad=np.concatenate(
+                [people.heading_rad[local], agvs.yaw_rad[local], 2.0 * np.arctan2(debris_quat[:, 3], debris_quat[:, 0])]
+            ),
+            velocity_mps=np.concatenate([people.velocity_xy[local], agvs.velocity_xy[local], np.zeros((placed, 2))]),
+            attentive=attentive,
+            noticed=noticed,
+        )
+
     # ----- one environment's physics, for rendering and viewers ----------------------------------
     def model_copy(self, local: int) -> mujoco.MjModel:
         """A copy of environment ``local``'s model: the nominal scene with its episode's debris and draws."""
         return self.batch.get_model(local)
 
     def full_state(self, local: int) -> np.ndarray:
-        """Environment ``local``'s ``mjSTATE_FULLPHYSICS`` state vector (time, qpos, qvel, act, mocap, ...)."""
+        """Environment ``local``'s ``mjSTATE_INTEGRATION`` state vector, the moving obstacles posed now.
+
+        ``mjSTATE_INTEGRATION`` rather than ``mjSTATE_FULLPHYSICS``: people, AGVs and debris are
+        mocap bodies, and FULLPHYSICS (time, qpos, qvel, act, ...) carries no mocap pose, so a
+        frame rebuilt from it leaves every obstacle parked under the floor.
+
+        The batch's own mocap rows are one physics substep behind the rest of the state: the
+        rollout sets substep k's poses before stepping it, and the last substep's poses are at
+        fraction (substeps - 1) / substeps of the period (``env.poses``), while qpos and time are
+        at the period's end. The people's and AGVs' poses at that time are their simulations'
+        current ones (``people.xy``, ``agvs.xy``, ``agvs.yaw_rad``; the next period's substep 0),
+        so they are written over the copy here, for this one read, and ``advance`` does no extra
+        work. Debris never moves: the batch's rows hold its placed poses.
+        """
         if self._scratch is None:
             self._scratch = mujoco.MjData(self.model)
-        self.batch.get_data(local, self._scratch)
-        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        data = self._scratch
+        self.batch.get_data(local, data)
+        data.mocap_pos[self.people_slice, :2] = self.people.xy[local]
+        data.mocap_pos[self.people_slice, 2] = self.people_z
+        data.mocap_pos[self.agv_slice, :2] = self.agvs.xy[local]
+        data.mocap_pos[self.agv_slice, 2] = self.agv_z
+        half_yaw_rad = 0.5 * self.agvs.yaw_rad[local]
+        data.mocap_quat[self.agv_slice, 0] = np.cos(half_yaw_rad)
+        data.mocap_quat[self.agv_slice, 1:3] = 0.0
+        data.mocap_quat[self.agv_slice, 3] = np.sin(half_yaw_rad)
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
         state = np.empty(mujoco.mj_stateSize(self.model, spec))
-        mujoco.mj_getState(self.model, self._scratch, state, spec)
+        mujoco.mj_getState(self.model, data, state, spec)
         return state
 
     # ----- the benchmark's reference --------------------------------------------------------------
@@ -407,19 +478,28 @@ class PhysicsWorld:
 
     def _place_debris(
         self, local: np.ndarray, plans: list[EpisodePlan], keepout: np.ndarray, robot: RobotSpec, keepout_m: float
-    ) -> list[Debris] | None:
-        """Place each episode's debris and move the debris slots there; unused slots stay parked."""
+    ) -> tuple[list[Debris] | None, tuple[np.ndarray, np.ndarray] | None]:
+        """Place each episode's debris: slot sizes written, and the slots' poses to write after the reset.
+
+        Returns the debris of each environment and their slots' (len(local), D, 3) positions and
+        (len(local), D, 4) quaternions, unused slots parked. The sizes go into the model now
+        (before ``set_const``); the poses must be written after ``Batch.reset`` to the keyframe,
+        which puts every mocap body back at its parked place (until 2026-12 they were written
+        before it, so no episode ever had debris on the floor).
+        """
         idx = self.index
         slots = len(idx.debris_geoms)
         if slots == 0:
-            return None
+            return None, None
         placed_all = []
-        for row, plan, points in zip(local, plans, keepout, strict=True):
+        poses = np.zeros((len(local), slots, 3)), np.zeros((len(local), slots, 4))
+        for k, (row, plan, points) in enumerate(zip(local, plans, keepout, strict=True)):
             debris = place_debris(
                 self.layout, plan.generators["debris"], slots, points, keepout_m, robot, self.debris_cfg, verify=False
             )
             placed_all.append(debris)
             placed = len(debris.center_xy)
+            self.debris_placed[row] = placed
             half = np.zeros((slots, 3))
             half[:placed] = debris.half_size_m
             half[placed:] = 0.05
@@ -431,13 +511,12 @@ class PhysicsWorld:
             pos[:placed, :2] = debris.center_xy
             pos[:placed, 2] = debris.half_size_m[:, 2]
             pos[placed:] = [-10.0, -10.0, PARK_Z_M]
-            self.mocap_pos[row, idx.debris_mocap] = pos
             quat = np.zeros((slots, 4))
             quat[:, 0] = 1.0
             quat[:placed, 0] = np.cos(0.5 * debris.yaw_rad)
             quat[:placed, 3] = np.sin(0.5 * debris.yaw_rad)
-            self.mocap_quat[row, idx.debris_mocap] = quat
-        return placed_all
+            poses[0][k], poses[1][k] = pos, quat
+        return placed_all, poses
 
 
 class _RolloutControls:

@@ -224,6 +224,67 @@ def collision_split(group: Sequence[dict]) -> dict:
     }
 
 
+# The bins of the report's collision table, by how long the collider was in view before contact.
+VIEW_BINS: tuple[str, ...] = ("in view >= 1 s", "0.3-1 s", "< 0.3 s", "never in view")
+
+
+def view_bin(visibility: dict | None) -> str | None:
+    """Which ``VIEW_BINS`` entry a collision's visibility falls in (None when it was not measured)."""
+    if not visibility:
+        return None
+    if not visibility.get("ever_in_view"):
+        return VIEW_BINS[3]
+    seconds = float(visibility.get("in_view_s") or 0.0)
+    if seconds >= 1.0 - 1e-9:
+        return VIEW_BINS[0]
+    if seconds >= 0.3 - 1e-9:
+        return VIEW_BINS[1]
+    return VIEW_BINS[2]
+
+
+def near_miss_split(group: Sequence[dict]) -> dict:
+    """Near-misses per episode by what was nearest at the visit's least clearance, and spawn visits per episode.
+
+    A spawn visit is the event zone already on at the episode's first step (the robot was put
+    there): it is not a near-miss. Both are None for records written before they were recorded.
+    """
+    split = [r.get("near_misses_by_kind") for r in group]
+    spawn = [r.get("spawn_visits") for r in group]
+    by_kind = None
+    if split and all(s is not None for s in split):
+        by_kind = {k: float(np.mean([s.get(k, 0) for s in split])) for k in COLLISION_KINDS}
+    spawn_mean = float(np.mean(spawn)) if spawn and all(v is not None for v in spawn) else None
+    return {"near_misses_by_kind_per_episode": by_kind, "spawn_visits_per_episode": spawn_mean}
+
+
+def collision_visibility_split(group: Sequence[dict]) -> dict:
+    """The collisions with people, AGVs and debris by how long the collider was in the lidar's view before contact.
+
+    Per kind: the collisions whose line of sight was measured (``visibility.collision_visibility``),
+    their counts in each ``VIEW_BINS`` bin, the median time in view (s) and the share that braking
+    at first sight would have avoided (of the measured collisions of the kind; one never seen
+    counts as not avoidable). Kinds without a measured collision are left out.
+    """
+    out: dict[str, dict] = {}
+    for kind in ("person", "agv", "debris"):
+        measured = [
+            d["visibility"]
+            for d in (collision_attribution(r) for r in group)
+            if d is not None and d.get("with") == kind and d.get("visibility")
+        ]
+        if not measured:
+            continue
+        bins = [view_bin(v) for v in measured]
+        out[kind] = {
+            "collisions": len(measured),
+            "bins": {name: bins.count(name) for name in VIEW_BINS},
+            "median_in_view_s": float(np.median([v["in_view_s"] for v in measured])),
+            "avoidable_by_braking": sum(v.get("avoidable_by_braking") is True for v in measured),
+            "avoidable_share": sum(v.get("avoidable_by_braking") is True for v in measured) / len(measured),
+        }
+    return {"collision_visibility": out}
+
+
 def summarize(records: Iterable[dict]) -> list[dict]:
     """One row per (policy, randomization, people, density) with rates, means and their 95% intervals.
 
@@ -273,6 +334,8 @@ def summarize(records: Iterable[dict]) -> list[dict]:
             ),
             "faults": sum(bool(r.get("fault")) for r in group),
             **collision_split(group),
+            **near_miss_split(group),
+            **collision_visibility_split(group),
         }
         rows.append(row)
     return rows

@@ -18,7 +18,13 @@ from pathlib import Path
 import numpy as np
 
 from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR
-from warehouse_mj.evaluation.metrics import density_rank, people_behaviour_of, randomization_of, summarize
+from warehouse_mj.evaluation.metrics import (
+    VIEW_BINS,
+    density_rank,
+    people_behaviour_of,
+    randomization_of,
+    summarize,
+)
 from warehouse_mj.fileio import write_bytes_atomic, write_text_atomic
 from warehouse_mj.interface import COLLISION_KINDS, UNKNOWN_COLLISION_KIND
 
@@ -96,6 +102,8 @@ def table_markdown(rows: list[dict]) -> str:
             )
         lines.append("")
     lines += _collision_split_markdown(rows)
+    lines += _collision_visibility_markdown(rows)
+    lines += _near_miss_split_markdown(rows)
     gaps = reality_gap(rows)
     if gaps:
         lines += [
@@ -145,8 +153,9 @@ def _collision_split_markdown(rows: list[dict]) -> list[str]:
         "",
         "Every contact counts in the headline collision rate; this table splits it by what the robot",
         "touched and whether it was moving, each in % of all episodes of the row (the kinds add up to",
-        "Collisions). Robot standing: the robot was below 0.1 m/s for the 0.5 s before the contact, so the",
-        "other came to it; robot moving: every other attributed collision; both with 95% Wilson intervals.",
+        "Collisions). Robot standing: the robot was below the standing speed (0.1 m/s) when the contact's",
+        "control period began, stopped for long or just braked; robot moving: every other attributed",
+        "collision; both with 95% Wilson intervals.",
         "Median closing speed: over the attributed collisions.",
     ]
     if UNKNOWN_COLLISION_KIND in kinds:
@@ -174,6 +183,66 @@ def _collision_split_markdown(rows: list[dict]) -> list[str]:
             f"| {r['policy']} | {r['randomization']} | {r['people']} | {r['density']} "
             f"| {100 * r['collision_rate']:.1f} | {shares} | {moving} | {standing} "
             f"| {'-' if closing is None else f'{closing:.2f}'} |"
+        )
+    lines.append("")
+    return lines
+
+
+def _collision_visibility_markdown(rows: list[dict]) -> list[str]:
+    """The "Why the collisions happened" section: collisions with moving things and debris by time in view."""
+    measured = [r for r in rows if r.get("collision_visibility")]
+    if not measured:
+        return []
+    lines = [
+        "## Why the collisions happened: how long the collider was in view",
+        "",
+        "For each collision with a person, an AGV or debris: how long the collider had been continuously in",
+        "the lidar's line of sight before contact (rays in the lidar's plane from its origin, against the",
+        "static geometry, within its range; other moving things do not occlude), in counts of collisions.",
+        "Avoidable: braking at first sight (the episode's latency plus a control period at the speed then,",
+        "then the robot's deceleration limit) stops short of the gap less what the collider closes meanwhile.",
+        "",
+        "| Navigation strategy | Randomization | People | Density | Hit | Collisions | "
+        + " | ".join(VIEW_BINS)
+        + " | Median time in view (s) | Avoidable by braking (%) |",
+        "|" + "---|" * (6 + len(VIEW_BINS) + 2),
+    ]
+    for r in measured:
+        for kind, v in r["collision_visibility"].items():
+            bins = " | ".join(str(v["bins"][name]) for name in VIEW_BINS)
+            lines.append(
+                f"| {r['policy']} | {r['randomization']} | {r['people']} | {r['density']} | {_KIND_TITLES[kind]} "
+                f"| {v['collisions']} | {bins} | {v['median_in_view_s']:.1f} | {100 * v['avoidable_share']:.0f} |"
+            )
+    lines.append("")
+    return lines
+
+
+def _near_miss_split_markdown(rows: list[dict]) -> list[str]:
+    """The "Near-misses by what was nearest" section, with the spawn visits that are not counted."""
+    split = [r for r in rows if r.get("near_misses_by_kind_per_episode") is not None]
+    if not split:
+        return []
+    lines = [
+        "## Near-misses by what was nearest",
+        "",
+        "Near-misses per episode by what was nearest at the visit's least clearance. Spawn visits: the",
+        "robot started inside the event zone (it was put there); they are not near-misses, and the robot's",
+        "next visit after leaving the zone is.",
+        "",
+        "| Navigation strategy | Randomization | People | Density | Near-misses / ep | "
+        + " | ".join(_KIND_TITLES[k] for k in COLLISION_KINDS)
+        + " | Spawn visits / ep |",
+        "|" + "---|" * (5 + len(COLLISION_KINDS) + 1),
+    ]
+    for r in split:
+        by_kind = r["near_misses_by_kind_per_episode"]
+        spawn = r.get("spawn_visits_per_episode")
+        lines.append(
+            f"| {r['policy']} | {r['randomization']} | {r['people']} | {r['density']} "
+            f"| {r['near_misses_per_episode']:.2f} | "
+            + " | ".join(f"{by_kind[k]:.2f}" for k in COLLISION_KINDS)
+            + f" | {'-' if spawn is None else f'{spawn:.2f}'} |"
         )
     lines.append("")
     return lines

@@ -26,9 +26,10 @@ from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
-from warehouse_mj.evaluation.episode_set import EvalEpisode, episode_config, episode_set
+from warehouse_mj.evaluation.episode_set import EPISODE_SET_VERSION, EvalEpisode, episode_config, episode_set
 from warehouse_mj.evaluation.metrics import heading_oscillations
-from warehouse_mj.interface import NavBatch, NavState
+from warehouse_mj.evaluation.visibility import LineOfSight, collision_visibility
+from warehouse_mj.interface import NavBatch, NavState, ObstacleTruth
 from warehouse_mj.policies import Policy, policy_display_name
 
 EPISODES_FILE = "episodes.jsonl"
@@ -120,7 +121,8 @@ def run_episodes(env: NavBatch, policy: Policy, spec: EvalSpec, episodes: Sequen
 
     A slot gets the next episode of the queue as soon as its episode ends. Everything is read
     through the ``NavBatch`` interface: the observation for the policy, ``state()`` for the
-    trajectory, the step's episode summaries for the outcome.
+    trajectory, ``obstacles()`` for the ground truth a collision is explained by, the step's
+    episode summaries for the outcome.
     """
     if env.auto_reset:
         raise ValueError("run_episodes needs a batch without auto-reset: it chooses each slot's next episode")
@@ -128,6 +130,7 @@ def run_episodes(env: NavBatch, policy: Policy, spec: EvalSpec, episodes: Sequen
     queue = list(episodes)
     running: list[EvalEpisode | None] = [None] * slots
     rows: list[list[list[float]]] = [[] for _ in range(slots)]
+    tracks: list[list[np.ndarray]] = [[] for _ in range(slots)]  # every obstacle's (K, 5) per row
     records = []
 
     def start(slot_ids: list[int]) -> None:
@@ -137,6 +140,7 @@ def run_episodes(env: NavBatch, policy: Policy, spec: EvalSpec, episodes: Sequen
         for slot, episode in zip(slot_ids, chosen, strict=True):
             running[slot] = episode
             rows[slot] = [_row(state, slot, 0.0)]
+            tracks[slot] = [_track_row(env.obstacles(slot))]
         mask = np.zeros(slots, dtype=bool)
         mask[slot_ids] = True
         policy.reset(mask)
@@ -151,13 +155,17 @@ def run_episodes(env: NavBatch, policy: Policy, spec: EvalSpec, episodes: Sequen
         for slot in range(slots):
             if running[slot] is not None:
                 rows[slot].append(_row(state, slot, float(state.episode_time_s[slot])))
+                tracks[slot].append(_track_row(env.obstacles(slot)))
         finished = {e["env"]: e for e in info.get("episodes", ())}
         refill = []
         for slot, summary in finished.items():
             episode = running[slot]
             if episode is None:
                 continue
-            records.append(_record(spec, episode, summary, rows[slot], env.control_period_s))
+            record = _record(spec, episode, summary, rows[slot], env.control_period_s)
+            if record["collision"] is not None:
+                record["collision"]["visibility"] = _explain_collision(env, slot, record, tracks[slot])
+            records.append(record)
             running[slot] = None
             if len(refill) < len(queue):  # several slots can finish in one step near the queue's end
                 refill.append(slot)
@@ -181,6 +189,36 @@ def _row(state: NavState, slot: int, t: float) -> list[float]:
     ]
 
 
+def _track_row(obstacles: ObstacleTruth) -> np.ndarray:
+    """(K, 5) [x, y, yaw, vx, vy] of every obstacle of one environment now."""
+    return np.column_stack([obstacles.xy_m, obstacles.yaw_rad, obstacles.velocity_mps])
+
+
+def _explain_collision(env: NavBatch, slot: int, record: dict, track: list[np.ndarray]) -> dict | None:
+    """The collider's line of sight before contact (``visibility.collision_visibility``), rounded.
+
+    None for the structure (racks and walls are always there to see) and for a collision whose
+    collider the attribution could not name. The robot's latency is a control period (the
+    decision) plus the episode's drawn lidar and actuation latencies.
+    """
+    collision = record["collision"]
+    body = collision.get("other_id")
+    if collision.get("with") not in ("person", "agv", "debris") or body is None:
+        return None
+    ids = env.obstacles(slot).ids
+    if body not in ids:
+        return None
+    k = ids.index(body)
+    draw = record["randomization"]
+    latency_s = env.control_period_s + 1e-3 * (
+        draw.get("lidar_latency_ms", 0.0) + draw.get("actuation_latency_ms", 0.0)
+    )
+    sight = LineOfSight(env.physics_model(slot), env.robot)
+    collider = np.array([rows[k] for rows in track])
+    found = collision_visibility(sight, body, np.array(record["trajectory"]), collider, env.control_period_s, latency_s)
+    return {key: round(v, _DECIMALS) if isinstance(v, float) else v for key, v in found.items()}
+
+
 def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list[float]], dt: float) -> dict:
     outcome = summary["outcome"]
     trajectory = np.array(rows)
@@ -201,6 +239,8 @@ def _record(spec: EvalSpec, episode: EvalEpisode, summary: dict, rows: list[list
         "fault": outcome == "fault",
         "time_s": round(summary["time_s"], _DECIMALS),
         "near_misses": summary["near_misses"],
+        "near_misses_by_kind": summary["near_misses_by_kind"],
+        "spawn_visits": summary["spawn_visits"],
         "min_clearance_m": round(min(summary["min_clearance_m"], 99.0), _DECIMALS),
         "min_person_clearance_m": _rounded_or_none(summary["min_person_clearance_m"]),
         "path_length_m": round(summary["path_length_m"], _DECIMALS),
@@ -233,9 +273,10 @@ def run_fingerprint(spec: EvalSpec) -> str:
 
     The policy (DWA's settings, or the checkpoint's or ONNX file's bytes), the randomization
     ranges, the near-miss settings (their values, which set the event threshold of the counts),
-    the robot model, the layout preset, the people's behaviour and settings, and the collision
-    attribution's standing thresholds. ``--resume`` refuses to add records to a run whose
-    fingerprint differs, so that a table never mixes two versions of a policy, a preset or a robot.
+    the robot model, the layout preset, the people's behaviour and settings, the collision
+    attribution's standing speed, and the episode set's numbering (``EPISODE_SET_VERSION``).
+    ``--resume`` refuses to add records to a run whose fingerprint differs, so that a table
+    never mixes two versions of a policy, a preset, a robot or an episode numbering.
     """
     from warehouse_mj.nearmiss import NearMissConfig
     from warehouse_mj.randomization import RandomizationPreset
@@ -261,9 +302,10 @@ def run_fingerprint(spec: EvalSpec) -> str:
     people = {
         "behaviour": spec.people,
         "people": dataclasses.asdict(config.people_config()),
-        "standing": [config.standing_speed_mps, config.standing_time_s],
+        "standing": config.standing_speed_mps,
     }
     digest.update(json.dumps(people, sort_keys=True).encode())
+    digest.update(f"episode set {EPISODE_SET_VERSION}".encode())
     return digest.hexdigest()[:16]
 
 

@@ -22,7 +22,8 @@ Choices, measured with tools/bench_render.py on a 2-core CPU with OSMesa (llvmpi
 
 The renderer holds its own copy of the simulation's model (``Batch.get_model``), so the
 per-episode fields (debris sizes) are the episode's, and one MjData that each frame refreshes
-from the batch's state and runs only the kinematics and camera/light stages, not the sensors.
+from the batch's state (``mjSTATE_INTEGRATION``, mocap obstacles included) and runs only the
+kinematics and camera/light stages, not the sensors.
 """
 
 from __future__ import annotations
@@ -138,12 +139,14 @@ class FrameRenderer:
         self.camera.fixedcamid = camera_id
 
     def sync(self, physics_state: np.ndarray) -> None:
-        """Take a full physics state (``NavBatch.physics_state``) and compute what rendering reads.
+        """Take an ``mjSTATE_INTEGRATION`` state (``NavBatch.physics_state``) and compute what rendering reads.
 
-        Positions, orientations and the cameras and lights follow from mj_kinematics, mj_comPos
-        and mj_camlight (no collisions, no sensors).
+        INTEGRATION because it carries the mocap poses: people, AGVs and debris are mocap bodies,
+        and a state without them (FULLPHYSICS) draws every obstacle at its parked place under the
+        floor. Positions, orientations and the cameras and lights follow from mj_kinematics,
+        mj_comPos and mj_camlight (no collisions, no sensors).
         """
-        mujoco.mj_setState(self.model, self.data, physics_state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_setState(self.model, self.data, physics_state, mujoco.mjtState.mjSTATE_INTEGRATION)
         mujoco.mj_kinematics(self.model, self.data)
         mujoco.mj_comPos(self.model, self.data)
         mujoco.mj_camlight(self.model, self.data)

@@ -4,11 +4,11 @@
 ``dm_control.mujoco.Physics``, and draws that Physics. Our simulation steps inside the batch
 (a ``mujoco.batch.Batch`` that no consumer reaches into), so the viewer gets a display copy:
 a Physics built from the episode's model (``physics_model(0)``, with its debris and
-randomization) into which every step copies the batch's full physics state
-(``physics_state(0)``, time included) and runs ``mj_forward``. What the window shows is the
-simulation itself, one picture per control period (0.1 s); whatever the viewer does to its copy
-(mouse perturbations, its own ``mj_forward`` while paused) never reaches the simulation and is
-overwritten at the next step.
+randomization) into which every step copies the batch's state (``physics_state(0)``,
+``mjSTATE_INTEGRATION``: time and the people's, AGVs' and debris' mocap poses included) and runs
+``mj_forward``. What the window shows is the simulation itself, one picture per control period
+(0.1 s); whatever the viewer does to its copy (mouse perturbations, its own ``mj_forward`` while
+paused) never reaches the simulation and is overwritten at the next step.
 
 The viewer opens paused (Space runs it). When the episode ends, the viewer keeps its last state
 on screen with "EPISODE TERMINATED - hit backspace to restart"; Backspace replays the same
@@ -158,13 +158,15 @@ def frame_start(model: mujoco.MjModel, start_xy_m: np.ndarray) -> None:
 
 
 def sync_physics(physics: Physics, physics_state: np.ndarray) -> None:
-    """Set ``physics`` to a full physics state (``NavBatch.physics_state``) and compute what the viewer draws.
+    """Set ``physics`` to an ``mjSTATE_INTEGRATION`` state (``NavBatch.physics_state``) and compute what is drawn.
 
-    ``mj_forward`` rather than the kinematics alone (0.1 ms here): the viewer can also draw
-    contact points and forces, which need collision detection.
+    INTEGRATION because it carries the mocap poses of the people, AGVs and debris (FULLPHYSICS
+    would leave them parked under the floor). ``mj_forward`` rather than the kinematics alone
+    (0.1 ms here): the viewer can also draw contact points and forces, which need collision
+    detection.
     """
     model, data = physics.model.ptr, physics.data.ptr
-    mujoco.mj_setState(model, data, physics_state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_setState(model, data, physics_state, mujoco.mjtState.mjSTATE_INTEGRATION)
     mujoco.mj_forward(model, data)
 
 

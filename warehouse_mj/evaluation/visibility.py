@@ -1,0 +1,182 @@
+"""Why a collision happened: how long the collider was in the lidar's line of sight, and could braking have saved it.
+
+A collision record says what was hit; this module says whether the robot could have known. For
+the obstacle it hit (a person, an AGV or debris), every recorded control step before contact is
+checked for a line of sight: rays in the lidar's own plane, from its own origin, towards the
+obstacle's centre and its two flanks, tested against the static geometry (racks, walls,
+stations: what the lidar sees when every moving thing is away) and against the obstacle's own
+geom (``mju_rayGeom``), within the lidar's range. Other moving obstacles are not occluders here,
+so "in view" means "nothing fixed stood in between".
+
+From the run of steps in view that ends at contact come the figures the episode record carries
+(``collision_visibility``): time in view, the gap, the robot's speed at first sight, its least
+speed while the obstacle was in view, and whether braking at first sight would have stopped it
+short (its stopping distance over its latency, speed and deceleration limit, against the gap
+minus what the obstacle closes in that time).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from warehouse_mj import assets
+from warehouse_mj.robot import RobotSpec
+
+# Rays towards an obstacle: its centre, and either flank at this fraction of its half-width, so an
+# obstacle half behind a rack corner still counts as seen (a lidar sees its visible part).
+FLANK_FRACTION = 0.8
+# The robot is moved this far off the floor plan in the static scene, out of every ray's way.
+_AWAY_M = -1.0e4
+# Columns of one obstacle's per-step track: x, y (m), yaw (rad), vx, vy (m/s).
+TRACK_COLUMNS = 5
+
+
+class LineOfSight:
+    """Rays in the lidar's plane against one environment's static geometry and one obstacle geom.
+
+    Built from the environment's model (``NavBatch.physics_model``, with its episode's debris
+    sizes): a scratch ``MjData`` in which the robot stands far off the floor plan and every
+    obstacle sits at its parked slot, so a ray meets only what never moves.
+    """
+
+    def __init__(self, model: mujoco.MjModel, robot: RobotSpec) -> None:
+        self.model = model
+        self.robot = robot
+        self.data = mujoco.MjData(model)
+        root = int(model.joint(assets.ROBOT_ROOT_JOINT).qposadr[0])
+        self.data.qpos[root : root + 2] = _AWAY_M
+        mujoco.mj_kinematics(model, self.data)
+        self._geomid = np.zeros(1, dtype=np.int32)
+        self._pnt = np.zeros(3)
+        self._vec = np.zeros(3)
+
+    def obstacle_geom(self, body_name: str) -> tuple[int, np.ndarray, float]:
+        """(geom type, size, centre height above the floor m) of the obstacle body ``body_name``."""
+        geom = self.model.geom(body_name)
+        kind = int(geom.type[0]) if np.ndim(geom.type) else int(geom.type)
+        size = np.array(geom.size, dtype=float)
+        # standing on the floor: a capsule's radius plus half its cylinder, a box's half height
+        centre_z = size[0] + size[1] if kind == mujoco.mjtGeom.mjGEOM_CAPSULE else size[2]
+        return kind, size, float(centre_z)
+
+    def sight_distance_m(
+        self, lidar_xy: np.ndarray, target_xy: np.ndarray, target_yaw: float, geom: tuple[int, np.ndarray, float]
+    ) -> float | None:
+        """Distance (m) from the lidar to the obstacle's surface if any of its rays reaches it first, else None.
+
+        The obstacle is posed at ``target_xy`` with heading ``target_yaw``; the rays run in the
+        lidar's plane (``lidar_height_m``), to the centre and to both flanks, and count when the
+        obstacle's surface is within the lidar's range and nearer than any static surface.
+        """
+        kind, size, centre_z = geom
+        height = self.robot.lidar_height_m
+        offset = np.asarray(target_xy, dtype=float) - lidar_xy
+        centre_m = math.hypot(offset[0], offset[1])
+        if centre_m < 1e-9:
+            return 0.0
+        half_width = size[0] if kind == mujoco.mjtGeom.mjGEOM_CAPSULE else min(size[0], size[1])
+        normal = np.array([-offset[1], offset[0]]) / centre_m
+        pos = np.array([target_xy[0], target_xy[1], centre_z])
+        c, s = math.cos(target_yaw), math.sin(target_yaw)
+        mat = np.array([c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0])
+        best = None
+        for side in (0.0, FLANK_FRACTION, -FLANK_FRACTION):
+            aim = offset + side * half_width * normal
+            aim_m = math.hypot(aim[0], aim[1])
+            self._pnt[:] = (lidar_xy[0], lidar_xy[1], height)
+            self._vec[:] = (aim[0] / aim_m, aim[1] / aim_m, 0.0)
+            hit_m = mujoco.mju_rayGeom(pos, mat, size, self._pnt, self._vec, kind)
+            if hit_m < 0.0 or hit_m > self.robot.lidar_range_max_m:
+                continue
+            static_m = mujoco.mj_ray(self.model, self.data, self._pnt, self._vec, None, True, -1, self._geomid)
+            if 0.0 <= static_m < hit_m:
+                continue
+            best = hit_m if best is None else min(best, hit_m)
+        return best
+
+
+def footprint_extent_m(robot: RobotSpec, bearing_rad: float) -> float:
+    """Distance from the lidar (the footprint's centre) to the footprint's edge along a body-frame bearing."""
+    half_length, half_width = 0.5 * robot.footprint_length_m, 0.5 * robot.footprint_width_m
+    c, s = abs(math.cos(bearing_rad)), abs(math.sin(bearing_rad))
+    along = half_length / c if c > 1e-9 else math.inf
+    across = half_width / s if s > 1e-9 else math.inf
+    return min(along, across)
+
+
+def stopping_distance_m(speed_mps: float, latency_s: float, decel_mps2: float) -> tuple[float, float]:
+    """(distance m, time s) to stop from ``speed_mps``: the latency at speed, then braking at ``decel_mps2``."""
+    brake_s = speed_mps / decel_mps2
+    return speed_mps * latency_s + 0.5 * speed_mps * brake_s, latency_s + brake_s
+
+
+def collision_visibility(
+    sight: LineOfSight,
+    body_name: str,
+    trajectory: np.ndarray,
+    track: np.ndarray,
+    dt_s: float,
+    latency_s: float,
+) -> dict:
+    """What the robot could have seen of the obstacle it hit, from the episode's recorded steps.
+
+    ``trajectory`` is the episode record's (T, 7) [t, x, y, yaw, v, w, clearance] rows (odometry
+    speed), the last at contact; ``track`` the collider's (T, 5) [x, y, yaw, vx, vy] at the same
+    steps; ``latency_s`` the robot's reaction latency (a control period plus the episode's sensor
+    and actuation latency). Returns ``in_view_s`` (continuously in view up to contact; 0 when not
+    in view at contact), ``ever_in_view``, and for the run in view: ``first_sight_gap_m`` (the
+    footprint's edge to the obstacle's surface along the line of sight), ``first_sight_speed_mps``,
+    ``least_speed_in_view_mps``, ``stopping_distance_m``, ``obstacle_approach_m`` (what the
+    obstacle closes towards the robot while it stops) and ``avoidable_by_braking``
+    (stopping distance < gap - approach); those are None without a run in view.
+    """
+    robot = sight.robot
+    geom = sight.obstacle_geom(body_name)
+    steps = len(trajectory)
+    gaps = np.full(steps, np.nan)
+    for t in range(steps):
+        _, x, y, yaw = trajectory[t, :4]
+        lidar_xy = np.array([x + robot.lidar_x_m * math.cos(yaw), y + robot.lidar_x_m * math.sin(yaw)])
+        seen_m = sight.sight_distance_m(lidar_xy, track[t, :2], float(track[t, 2]), geom)
+        if seen_m is not None:
+            offset = track[t, :2] - lidar_xy
+            bearing = math.atan2(offset[1], offset[0]) - yaw
+            gaps[t] = max(seen_m - footprint_extent_m(robot, bearing), 0.0)
+    visible = ~np.isnan(gaps)
+    result: dict = {
+        "in_view_s": 0.0,
+        "ever_in_view": bool(visible.any()),
+        "first_sight_gap_m": None,
+        "first_sight_speed_mps": None,
+        "least_speed_in_view_mps": None,
+        "stopping_distance_m": None,
+        "obstacle_approach_m": None,
+        "avoidable_by_braking": None,
+    }
+    if not visible[-1]:
+        return result
+    first = steps - 1
+    while first > 0 and visible[first - 1]:
+        first -= 1
+    run = slice(first, steps)
+    speed0 = max(float(trajectory[first, 4]), 0.0)
+    stop_m, stop_s = stopping_distance_m(speed0, latency_s, robot.max_decel_mps2)
+    to_robot = trajectory[first, 1:3] - track[first, :2]
+    to_robot /= max(float(np.hypot(*to_robot)), 1e-9)
+    approach_m = max(float(np.dot(track[first, 3:5], to_robot)), 0.0) * stop_s
+    gap_m = float(gaps[first])
+    result.update(
+        {
+            "in_view_s": (steps - 1 - first) * dt_s,
+            "first_sight_gap_m": gap_m,
+            "first_sight_speed_mps": speed0,
+            "least_speed_in_view_mps": float(np.min(trajectory[run, 4])),
+            "stopping_distance_m": stop_m,
+            "obstacle_approach_m": approach_m,
+            "avoidable_by_braking": bool(stop_m < gap_m - approach_m),
+        }
+    )
+    return result
