@@ -11,8 +11,14 @@ so "in view" means "nothing fixed stood in between".
 From the run of steps in view that ends at contact come the figures the episode record carries
 (``collision_visibility``): time in view, the gap, the robot's speed at first sight, its least
 speed while the obstacle was in view, and whether braking at first sight would have stopped it
-short (its stopping distance over its latency, speed and deceleration limit, against the gap
-minus what the obstacle closes in that time).
+short: the robot replayed braking straight ahead from first sight (its latency at speed, then its
+deceleration limit) against the obstacle's recorded path, until the moment of the real contact.
+That is the stopping distance against the gap minus the obstacle's approach, with the approach
+taken from where the obstacle really went rather than extrapolated from its velocity at first
+sight, so a walker who turns into the robot's stopping point, or into a robot already at rest,
+counts as not avoidable. What the obstacle would have done after the real contact is unknown
+(an AGV keeps to its track), so "avoidable" is judged up to then: an upper bound on what braking
+alone buys.
 """
 
 from __future__ import annotations
@@ -30,6 +36,9 @@ from warehouse_mj.robot import RobotSpec
 FLANK_FRACTION = 0.8
 # The robot is moved this far off the floor plan in the static scene, out of every ray's way.
 _AWAY_M = -1.0e4
+# A braking replay counts as avoiding the collider only with this much gap (m) left at every
+# recorded step: the steps are a control period apart, and a walker covers about 0.1 m in half of one.
+AVOIDANCE_MARGIN_M = 0.1
 # Columns of one obstacle's per-step track: x, y (m), yaw (rad), vx, vy (m/s).
 TRACK_COLUMNS = 5
 
@@ -113,6 +122,43 @@ def stopping_distance_m(speed_mps: float, latency_s: float, decel_mps2: float) -
     return speed_mps * latency_s + 0.5 * speed_mps * brake_s, latency_s + brake_s
 
 
+def braking_travel_m(elapsed_s: np.ndarray, speed_mps: float, latency_s: float, decel_mps2: float) -> np.ndarray:
+    """Distance (m) covered ``elapsed_s`` after the decision to brake from ``speed_mps`` (latency, then braking)."""
+    elapsed = np.asarray(elapsed_s, dtype=float)
+    braking = np.clip(elapsed - latency_s, 0.0, speed_mps / decel_mps2)
+    return speed_mps * np.minimum(elapsed, latency_s) + speed_mps * braking - 0.5 * decel_mps2 * braking**2
+
+
+def surface_gap_m(
+    sight: LineOfSight,
+    robot_xy: np.ndarray,
+    robot_yaw: float,
+    target_xy: np.ndarray,
+    target_yaw: float,
+    geom: tuple[int, np.ndarray, float],
+) -> float:
+    """Gap (m) between the robot's footprint and the obstacle's surface along the line between their centres.
+
+    The obstacle's surface by ``mju_rayGeom`` from the robot's centre in the lidar's plane, less
+    the footprint's extent along that bearing; 0 or less means touching.
+    """
+    kind, size, centre_z = geom
+    offset = np.asarray(target_xy, dtype=float) - robot_xy
+    centre_m = math.hypot(offset[0], offset[1])
+    if centre_m < 1e-9:
+        return -1.0
+    c, s = math.cos(target_yaw), math.sin(target_yaw)
+    mat = np.array([c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0])
+    pos = np.array([target_xy[0], target_xy[1], centre_z])
+    pnt = np.array([robot_xy[0], robot_xy[1], sight.robot.lidar_height_m])
+    vec = np.array([offset[0] / centre_m, offset[1] / centre_m, 0.0])
+    surface_m = mujoco.mju_rayGeom(pos, mat, size, pnt, vec, kind)
+    if surface_m < 0.0:  # the robot's centre inside the obstacle, or it is below the lidar's plane
+        surface_m = centre_m
+    bearing = math.atan2(offset[1], offset[0]) - robot_yaw
+    return surface_m - footprint_extent_m(sight.robot, bearing)
+
+
 def collision_visibility(
     sight: LineOfSight,
     body_name: str,
@@ -129,9 +175,11 @@ def collision_visibility(
     and actuation latency). Returns ``in_view_s`` (continuously in view up to contact; 0 when not
     in view at contact), ``ever_in_view``, and for the run in view: ``first_sight_gap_m`` (the
     footprint's edge to the obstacle's surface along the line of sight), ``first_sight_speed_mps``,
-    ``least_speed_in_view_mps``, ``stopping_distance_m``, ``obstacle_approach_m`` (what the
-    obstacle closes towards the robot while it stops) and ``avoidable_by_braking``
-    (stopping distance < gap - approach); those are None without a run in view.
+    ``least_speed_in_view_mps``, ``stopping_distance_m``, ``least_gap_braking_m`` (the least gap
+    between the collider's recorded path and the robot replayed braking straight ahead from first
+    sight, up to the real contact's time) and ``avoidable_by_braking`` (that gap stays above
+    ``AVOIDANCE_MARGIN_M``);
+    those are None without a run in view.
     """
     robot = sight.robot
     geom = sight.obstacle_geom(body_name)
@@ -153,7 +201,7 @@ def collision_visibility(
         "first_sight_speed_mps": None,
         "least_speed_in_view_mps": None,
         "stopping_distance_m": None,
-        "obstacle_approach_m": None,
+        "least_gap_braking_m": None,
         "avoidable_by_braking": None,
     }
     if not visible[-1]:
@@ -161,22 +209,26 @@ def collision_visibility(
     first = steps - 1
     while first > 0 and visible[first - 1]:
         first -= 1
-    run = slice(first, steps)
     speed0 = max(float(trajectory[first, 4]), 0.0)
-    stop_m, stop_s = stopping_distance_m(speed0, latency_s, robot.max_decel_mps2)
-    to_robot = trajectory[first, 1:3] - track[first, :2]
-    to_robot /= max(float(np.hypot(*to_robot)), 1e-9)
-    approach_m = max(float(np.dot(track[first, 3:5], to_robot)), 0.0) * stop_s
-    gap_m = float(gaps[first])
+    stop_m, _ = stopping_distance_m(speed0, latency_s, robot.max_decel_mps2)
+    # the robot braking straight ahead from its pose at first sight, against the collider's real path
+    yaw0 = float(trajectory[first, 3])
+    heading = np.array([math.cos(yaw0), math.sin(yaw0)])
+    travel = braking_travel_m(trajectory[first:, 0] - trajectory[first, 0], speed0, latency_s, robot.max_decel_mps2)
+    braked_xy = trajectory[first, 1:3] + travel[:, None] * heading
+    least_gap_m = min(
+        surface_gap_m(sight, braked_xy[k], yaw0, track[first + k, :2], float(track[first + k, 2]), geom)
+        for k in range(steps - first)
+    )
     result.update(
         {
             "in_view_s": (steps - 1 - first) * dt_s,
-            "first_sight_gap_m": gap_m,
+            "first_sight_gap_m": float(gaps[first]),
             "first_sight_speed_mps": speed0,
-            "least_speed_in_view_mps": float(np.min(trajectory[run, 4])),
+            "least_speed_in_view_mps": float(np.min(trajectory[first:, 4])),
             "stopping_distance_m": stop_m,
-            "obstacle_approach_m": approach_m,
-            "avoidable_by_braking": bool(stop_m < gap_m - approach_m),
+            "least_gap_braking_m": float(least_gap_m),
+            "avoidable_by_braking": bool(least_gap_m > AVOIDANCE_MARGIN_M),
         }
     )
     return result
