@@ -21,6 +21,10 @@ whole or not at all. Bad input is one ``error: ...`` line and exit code 2.
 
     .venv/bin/python tools/ship_policy.py RUN_DIR --checkpoint model_849.pt --name near_miss
         [--eval-summary runs/eval/summary.json ...] [--note TEXT] [--policies-dir training/policies]
+
+A shipped policy's evaluation can be measured again without its run folder (runs stay out of
+git): ``--recard training/policies/near_miss --eval-summary ...`` rewrites its card's evaluation
+(and ``--note``, when given) and leaves every shipped file and its sha256 as they are.
 """
 
 from __future__ import annotations
@@ -347,6 +351,28 @@ def ship(
     return target
 
 
+def recard(folder: Path, eval_summaries: Sequence[Path], note: str | None = None) -> Path:
+    """Rewrite a shipped policy's card with a new evaluation (and note); the shipped files stay byte for byte.
+
+    The card's file facts are checked first: a folder whose files no longer match its card is
+    refused, since the new evaluation would then describe other weights.
+    """
+    card = read_json(folder / CARD_JSON, "model card (card.json)")
+    if not isinstance(card, dict) or card.get("format") != CARD_FORMAT:
+        raise UserError(f"{folder / CARD_JSON} is not a warehouse-mj model card")
+    for file_name, facts in card.get("files", {}).items():
+        if not (folder / file_name).is_file() or file_facts(folder / file_name) != facts:
+            raise UserError(f"{folder / file_name} does not match its card: re-ship it from its run instead")
+    if not eval_summaries:
+        raise UserError("--recard needs --eval-summary: the evaluation to put on the card")
+    card["evaluation"] = evaluation_rows(eval_summaries) or None
+    if note is not None:
+        card["note"] = note
+    write_text_atomic(folder / CARD_JSON, json.dumps(card, indent=1) + "\n")
+    write_text_atomic(folder / CARD_MD, model_card_markdown(card, _display_path(folder)))
+    return folder
+
+
 def _copy_ddpg_export(run_dir: Path, checkpoint: Path, out: Path) -> None:
     """A DDPG run's policy.onnx, if it was exported from ``checkpoint`` (it is written at the end of training)."""
     from warehouse_mj.deploy import OnnxGraph
@@ -508,9 +534,14 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=Path, metavar="RUN_DIR", help="a training run folder (warehouse-mj train --out)")
-    parser.add_argument("--checkpoint", required=True, help="the checkpoint in RUN_DIR, e.g. model_849.pt")
-    parser.add_argument("--name", required=True, help="the shipped policy's folder name, e.g. near_miss")
+    parser.add_argument(
+        "run", type=Path, nargs="?", metavar="RUN_DIR", help="a training run folder (warehouse-mj train --out)"
+    )
+    parser.add_argument("--checkpoint", help="the checkpoint in RUN_DIR, e.g. model_849.pt")
+    parser.add_argument("--name", help="the shipped policy's folder name, e.g. near_miss")
+    parser.add_argument(
+        "--recard", type=Path, metavar="FOLDER", help="a shipped policy's folder: rewrite its card's evaluation only"
+    )
     parser.add_argument(
         "--eval-summary", type=Path, nargs="+", default=[], metavar="SUMMARY", help="eval summary.json files"
     )
@@ -520,6 +551,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--run-commit", help="the commit the run started on, for runs older than run_info.json (which records it)"
     )
     args = parser.parse_args(argv)
+    if args.recard is not None:
+        if args.run is not None or args.checkpoint or args.name:
+            parser.error("--recard takes no RUN_DIR, --checkpoint or --name")
+        try:
+            recard(args.recard, args.eval_summary, args.note)
+        except UserError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(f"rewrote the evaluation of {args.recard}/ ({len(args.eval_summary)} summaries)")
+        return 0
+    if args.run is None or not args.checkpoint or not args.name:
+        parser.error("RUN_DIR, --checkpoint and --name are required (or --recard FOLDER)")
     try:
         target = ship(
             args.run, args.checkpoint, args.name, args.eval_summary, args.note, args.policies_dir, args.run_commit

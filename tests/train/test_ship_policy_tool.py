@@ -215,3 +215,32 @@ def test_a_ddpg_run_ships_its_own_export_of_its_last_checkpoint(tmp_path):
     refused = _ship(run, "--checkpoint", models[0].name, "--name", "ddpg2", "--policies-dir", str(policies))
     assert refused.returncode == 2 and "exported from" in refused.stderr, refused.stderr
     assert not (policies / "ddpg2").exists()
+
+
+def test_recard_rewrites_the_evaluation_and_keeps_every_shipped_file(tiny_run, tmp_path):
+    policies = tmp_path / "policies"
+    shipped = _ship(tiny_run, "--checkpoint", "model_1.pt", "--name", "tiny", "--policies-dir", str(policies))
+    assert shipped.returncode == 0, shipped.stderr
+    folder = policies / "tiny"
+    before = _files(folder)
+    assert json.loads(before["card.json"])["evaluation"] is None
+    summary = tiny_run / "eval" / "summary.json"
+    result = subprocess.run([sys.executable, str(TOOL), "--recard", str(folder), "--eval-summary", str(summary),
+                             "--note", "measured again"], capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    after = _files(folder)
+    for name in ("policy.onnx", "checkpoint.pt", "settings.json"):
+        assert after[name] == before[name], name
+    card = json.loads(after["card.json"])
+    (row,) = card["evaluation"]
+    expected = json.loads(summary.read_text())["rows"][0]
+    assert row["success_rate"] == expected["success_rate"] and row["episodes"] == expected["episodes"]
+    assert card["note"] == "measured again" and "measured again" in after["model_card.md"].decode()
+    assert card["files"] == json.loads(before["card.json"])["files"]
+
+    # weights that no longer match their card are not re-described
+    (folder / "policy.onnx").write_bytes(b"other weights")
+    result = subprocess.run([sys.executable, str(TOOL), "--recard", str(folder), "--eval-summary", str(summary)],
+                            capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert result.returncode == 2 and "does not match its card" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
