@@ -97,9 +97,11 @@ class ObstacleTruth:
     (``person_3``, ``agv_0``, ``debris_1``: the ``other_id`` of a collision), people first, then
     AGVs, then the debris placed this episode; ``kinds`` are their ``COLLISION_KINDS``. Positions
     in the world frame (m), headings (rad: a person's walking direction, an AGV's or a box's
-    yaw), velocities (m/s, over the last control period; debris 0). ``attentive`` and ``noticed``
-    are the people's (see ``PeopleAwareness``), False for AGVs and debris. The body's size and
-    shape are the model's (``NavBatch.physics_model``, the geom named like the body).
+    yaw), velocities (m/s: a person's displacement over the last control period over its length,
+    an AGV's speed along its heading at the period's end, what it drives at now; debris 0).
+    ``attentive`` and ``noticed`` are the people's (see ``PeopleAwareness``), False for AGVs and
+    debris. The body's size and shape are the model's (``NavBatch.physics_model``, the geom named
+    like the body).
     """
 
     ids: tuple[str, ...]

@@ -201,3 +201,82 @@ def test_bad_people_settings_get_a_one_line_error(change, message):
 def test_named_behaviours_set_the_attentive_share(behaviour, fraction):
     assert EnvConfig(people_behaviour=behaviour, density="high").people_attentive_fraction() == fraction
     assert EnvConfig(people_behaviour=behaviour, attentive_fraction=0.4).people_attentive_fraction() == 0.4
+
+
+# ----- standing: a robot that has just braked, and one at speed -----------------------------------
+def _ground_truth_speed(env: WarehouseNavBatch) -> float:
+    """The robot's ground-truth planar speed now (its free joint's linear velocity)."""
+    world = env.worlds[0]
+    root = world.index.root_qvel
+    return float(np.hypot(*world.qvel[0, root : root + 2]))
+
+
+def _walk_into(env: WarehouseNavBatch, drive_mps: float, brake_within_m: float | None, steps: int = 120):
+    """Drive at ``drive_mps`` until the person is ``brake_within_m`` away (centres), then command v = 0.
+
+    Returns the episode summary and the robot's ground-truth speed at the start of every period.
+    """
+    world = env.worlds[0]
+    root = world.index.root_qpos
+    braking, speeds = False, []
+    for _ in range(steps):
+        speeds.append(_ground_truth_speed(env))
+        gap = np.linalg.norm(world.people.xy[0, 0] - world.qpos[0, root : root + 2])
+        braking |= brake_within_m is not None and gap < brake_within_m
+        action = (0.0, 0.0) if braking else (drive_mps, 0.0)
+        *_, terminated, truncated, info = env.step(np.array([action]))
+        if terminated[0] or truncated[0]:
+            return info["episodes"][0], np.array(speeds)
+    raise AssertionError("the episode did not end")
+
+
+def _stopped_periods(speeds: np.ndarray, standing_mps: float) -> int:
+    """Control periods, up to and including the contact's, that started with the robot below ``standing_mps``."""
+    moving = np.flatnonzero(speeds >= standing_mps)
+    assert len(moving), "the robot never moved"
+    return len(speeds) - 1 - int(moving[-1])
+
+
+def test_a_person_walking_into_a_robot_that_just_braked_finds_it_standing(corridor, place_robot):
+    robot_xy, person_xy = corridor
+    env = _env(people=1, attentive_fraction=0.0, people_settings=STEADY_PEOPLE)
+    place_robot(env, robot_xy, _heading(robot_xy, person_xy))
+    _place_person(env, person_xy, _heading(person_xy, robot_xy))  # walking at 1 m/s at the robot
+    # 1 m/s, braking with the person 1.6 m away (centres): below standing speed 0.2 s before they arrive
+    summary, speeds = _walk_into(env, 1.0, 1.6)
+    hit = summary["collision"]
+    assert summary["outcome"] == "collision" and hit["with"] == "person" and hit["other_id"] == "person_0"
+    assert speeds.max() > 0.9  # it did drive at speed first
+    standing = env.config.standing_speed_mps
+    periods = _stopped_periods(speeds, standing)
+    assert 0 < periods * env.control_period_s < 0.5  # the premise: it had only just stopped
+    assert hit["robot_speed_mps"] == pytest.approx(speeds[-1], abs=1e-9) and hit["robot_speed_mps"] < standing
+    assert hit["robot_standing"] is True
+    assert hit["robot_stopped_s"] == pytest.approx(periods * env.control_period_s, abs=1e-9)
+    assert 0.0 < hit["robot_stopped_s"] < 0.5
+
+
+def test_a_robot_at_full_speed_hitting_a_person_is_not_standing(corridor, place_robot):
+    robot_xy, person_xy = corridor
+    env = _env(people=1, attentive_fraction=0.0, people_settings=STEADY_PEOPLE)
+    place_robot(env, robot_xy, _heading(robot_xy, person_xy))
+    _place_person(env, person_xy, _heading(person_xy, robot_xy))
+    top = env.robot.max_linear_speed_mps
+    summary, speeds = _walk_into(env, top, None)
+    hit = summary["collision"]
+    assert summary["outcome"] == "collision" and hit["other_id"] == "person_0"
+    assert speeds[0] < env.config.standing_speed_mps  # it started at rest, so it had stood before
+    assert speeds[-1] > 0.9 * top and hit["robot_speed_mps"] == pytest.approx(speeds[-1], abs=1e-9)
+    assert hit["robot_standing"] is False
+    assert hit["robot_stopped_s"] == 0.0
+
+
+def test_a_robot_that_never_moved_has_no_stopped_time(corridor, place_robot):
+    robot_xy, person_xy = corridor
+    env = _env(people=1, attentive_fraction=0.0, people_settings=STEADY_PEOPLE)
+    place_robot(env, robot_xy, 0.3)
+    _place_person(env, person_xy, _heading(person_xy, robot_xy))
+    summary = _run(env, (0.0, 0.0), 80)
+    hit = summary["collision"]
+    assert hit["with"] == "person" and hit["robot_standing"] is True
+    assert hit["robot_stopped_s"] is None  # standing since the episode started: no braking to time

@@ -255,7 +255,7 @@ class ParallelNavBatch(ActionSpace):
 
     def obstacles(self, env: int) -> ObstacleTruth:
         """Environment ``env``'s people, AGVs and placed debris now, from the worker that runs it."""
-        return self._ask("obstacles", env)
+        return ObstacleTruth(**vars(self._ask("obstacles", env)))  # unpickling skips the read-only flags
 
     def people_awareness(self, env: int) -> PeopleAwareness:
         """Which of environment ``env``'s people are attentive, have noticed the robot, give way now."""

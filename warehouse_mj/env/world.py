@@ -396,8 +396,9 @@ class PhysicsWorld:
     def obstacles(self, local: int) -> ObstacleTruth:
         """Environment ``local``'s people, AGVs and placed debris now (copies; see ``ObstacleTruth``).
 
-        Positions and headings are the obstacle simulations' at the end of the last control period
-        (what the mocap bodies reach there); debris slots left parked this episode are left out.
+        Positions, headings and velocities are the obstacle simulations' at the end of the last
+        control period (what the mocap bodies reach there; ``ObstacleTruth`` says what each
+        velocity is); debris slots left parked this episode are left out.
         """
         people, agvs = self.people, self.agvs
         placed = int(self.debris_placed[local])
