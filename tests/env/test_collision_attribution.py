@@ -65,6 +65,7 @@ def test_a_distracted_person_walks_into_the_standing_robot_and_the_record_says_s
     hit = summary["collision"]
     assert hit["with"] == "person"
     assert hit["robot_standing"] is True and hit["robot_speed_mps"] < 0.01
+    assert hit["robot_stopped_s"] is None  # standing since the episode started: no braking to time
     assert hit["other_attentive"] is False and hit["other_noticed"] is False
     assert hit["other_speed_mps"] == pytest.approx(1.0, abs=1e-6)
     assert hit["closing_speed_mps"] == pytest.approx(1.0, abs=0.05)  # head on, along the contact normal
@@ -269,14 +270,3 @@ def test_a_robot_at_full_speed_hitting_a_person_is_not_standing(corridor, place_
     assert speeds[-1] > 0.9 * top and hit["robot_speed_mps"] == pytest.approx(speeds[-1], abs=1e-9)
     assert hit["robot_standing"] is False
     assert hit["robot_stopped_s"] == 0.0
-
-
-def test_a_robot_that_never_moved_has_no_stopped_time(corridor, place_robot):
-    robot_xy, person_xy = corridor
-    env = _env(people=1, attentive_fraction=0.0, people_settings=STEADY_PEOPLE)
-    place_robot(env, robot_xy, 0.3)
-    _place_person(env, person_xy, _heading(person_xy, robot_xy))
-    summary = _run(env, (0.0, 0.0), 80)
-    hit = summary["collision"]
-    assert hit["with"] == "person" and hit["robot_standing"] is True
-    assert hit["robot_stopped_s"] is None  # standing since the episode started: no braking to time

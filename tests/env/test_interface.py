@@ -106,6 +106,11 @@ def test_the_parallel_batch_reports_the_same_state_and_physics(small_config):
                 np.testing.assert_array_equal(value, getattr(b, name), err_msg=name)
         assert list(b.episode_index) == [7, 2, 11]
         np.testing.assert_array_equal(single.physics_state(2), parallel.physics_state(2))
+        for env in range(3):  # the ground-truth obstacles, field by field
+            truth_s, truth_p = single.obstacles(env), parallel.obstacles(env)
+            assert truth_s.ids == truth_p.ids and truth_s.kinds == truth_p.kinds
+            for name, value in vars(truth_s).items():
+                np.testing.assert_array_equal(value, getattr(truth_p, name), err_msg=name)
         np.testing.assert_array_equal(single.route_m(2), parallel.route_m(2))
         # one environment restarted in the second worker only
         single.reset_envs(np.array([2]), np.array([5]))

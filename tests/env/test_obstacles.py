@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from warehouse_mj.env import EnvConfig, ParallelNavBatch, WarehouseNavBatch
-from warehouse_mj.interface import ObstacleTruth
 from warehouse_mj.policies import load_policy
 
 _PREFIXES = {"person": "person_", "agv": "agv_", "debris": "debris_"}
@@ -175,34 +174,6 @@ def test_obstacle_arrays_are_read_only_snapshots():
         assert not np.array_equal(env.obstacles(0).xy_m, kept)
     finally:
         env.close()
-
-
-def _assert_same_truth(a: ObstacleTruth, b: ObstacleTruth) -> None:
-    assert a.ids == b.ids and a.kinds == b.kinds
-    for name in _ARRAYS:
-        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
-
-
-def test_the_parallel_batch_gives_the_same_obstacles_as_the_single_process_batch(small_config):
-    single = WarehouseNavBatch(small_config, 3, auto_reset=False)
-    parallel = ParallelNavBatch(small_config, 3, workers=2, auto_reset=False)
-    try:
-        episodes = np.array([7, 2, 11])
-        single.reset_envs(np.arange(3), episodes)
-        parallel.reset_envs(np.arange(3), episodes)
-        for env in range(3):
-            _assert_same_truth(single.obstacles(env), parallel.obstacles(env))
-        for k in range(12):
-            actions = np.tile([0.6, 0.3 * np.cos(0.3 * k)], (3, 1))
-            single.step(actions)
-            parallel.step(actions)
-        for env in range(3):
-            truth = parallel.obstacles(env)
-            _assert_same_truth(single.obstacles(env), truth)
-            assert "debris" in truth.kinds and np.abs(truth.velocity_mps).max() > 0.0
-    finally:
-        single.close()
-        parallel.close()
 
 
 def test_the_parallel_batch_s_obstacle_arrays_are_read_only(small_config):

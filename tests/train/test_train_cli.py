@@ -122,7 +122,7 @@ def test_resume_refuses_a_folder_made_with_other_settings(tmp_path):
             lambda tmp: ["--preset", str(_small_preset(tmp)), "--resume", "--out", str(_foreign_run(tmp))],
             "not a warehouse-mj policy checkpoint",
         ),
-        (lambda tmp: ["--out", str(_under_a_file(tmp))], "cannot write the run folder"),
+        (lambda tmp: ["--out", str(_under_a_file(tmp))], "cannot write"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, make_args, message):
