@@ -199,8 +199,10 @@ def _collision_visibility_markdown(rows: list[dict]) -> list[str]:
         "For each collision with a person, an AGV or debris: how long the collider had been continuously in",
         "the lidar's line of sight before contact (rays in the lidar's plane from its origin, against the",
         "static geometry, within its range; other moving things do not occlude), in counts of collisions.",
-        "Avoidable: braking at first sight (the episode's latency plus a control period at the speed then,",
-        "then the robot's deceleration limit) stops short of the gap less what the collider closes meanwhile.",
+        "Avoidable by braking: the robot replayed braking straight ahead from first sight (a control period",
+        "plus the episode's latencies at the speed then, then its deceleration limit) keeps more than 0.1 m",
+        "from the collider's recorded path up to the real contact's time; what the collider would have done",
+        "after that is unknown (an AGV keeps to its track), so the share is an upper bound.",
         "",
         "| Navigation strategy | Randomization | People | Density | Hit | Collisions | "
         + " | ".join(VIEW_BINS)
