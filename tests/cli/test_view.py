@@ -225,15 +225,20 @@ def test_view_opens_runs_the_episode_and_closes(x_display, tmp_path: Path, mujoc
             assert viewer_environ["MUJOCO_GL"] == "glfw"
         paused = _wait_for_scene(x_display, window, started + 45)
         paused.save(tmp_path / "paused.png")
-        # Space runs the episode (the viewer opens paused); keys go to the window under the pointer
+        # Space runs the episode (the viewer opens paused); keys go to the window under the pointer.
+        # A key sent while the window is still taking focus can be lost (seen once in CI on a loaded
+        # machine): press again only while the picture has not changed, since Space toggles.
         _xdotool(x_display, "mousemove", "--window", str(window), "100", "100")
-        _xdotool(x_display, "key", "space")
-        time.sleep(4.0)
-        running = _window_shot(x_display, window)
+        for _ in range(3):
+            _xdotool(x_display, "key", "space")
+            time.sleep(4.0)
+            running = _window_shot(x_display, window)
+            moved = np.any(_centre(paused) != _centre(running), axis=-1).mean()
+            if moved > 0.001:
+                break
         running.save(tmp_path / "running.png")
         assert _distinct_colours(running) >= 100
-        moved = np.any(_centre(paused) != _centre(running), axis=-1).mean()
-        assert moved > 0.001, "the picture did not change after Space: the episode did not advance"
+        assert moved > 0.001, "the picture did not change after Space, three times: the episode did not advance"
         _close_window(x_display, window)
         out, err = viewer.communicate(timeout=20)
     finally:
@@ -243,4 +248,4 @@ def test_view_opens_runs_the_episode_and_closes(x_display, tmp_path: Path, mujoc
     assert viewer.returncode == 0, err
     assert "Traceback" not in err, err
     assert "viewing episode 0 of seed 0 at low density, policy dwa" in out
-    assert time.monotonic() - started < 60
+    assert time.monotonic() - started < 75
