@@ -49,7 +49,7 @@ def pursuit_actions(obs: Observation, robot: RobotSpec) -> np.ndarray:
     return np.stack([v, w], axis=1)
 
 
-def _time_env(env: NavBatch, obs: Observation, steps: int, outcomes: dict[str, int]) -> tuple[float, Observation]:
+def time_env_steps(env: NavBatch, obs: Observation, steps: int, outcomes: dict[str, int]) -> tuple[float, Observation]:
     """Seconds spent in ``env.step`` over ``steps`` control steps from ``obs``, and the last observation."""
     elapsed = 0.0
     for _ in range(steps):
@@ -70,14 +70,14 @@ def bench(config: EnvConfig, num_envs: int, steps: int, rounds: int, with_refere
     try:
         obs = env.reset()
         outcomes: dict[str, int] = {}
-        _, obs = _time_env(env, obs, 10, outcomes)
+        _, obs = time_env_steps(env, obs, 10, outcomes)
         if with_reference:
             reference_env = WarehouseNavBatch(config, num_envs) if parallel else env
             if parallel:
-                _time_env(reference_env, reference_env.reset(), 10, {})
+                time_env_steps(reference_env, reference_env.reset(), 10, {})
         ours, reference = [], []
         for _ in range(rounds):
-            elapsed, obs = _time_env(env, obs, steps, outcomes)
+            elapsed, obs = time_env_steps(env, obs, steps, outcomes)
             ours.append(num_envs * steps / elapsed)
             if reference_env is not None:
                 reference.append(num_envs * steps / reference_env.time_physics_reference(steps))

@@ -1,16 +1,30 @@
-"""``warehouse-mj bench --train``: how much of training time the simulator gets.
+"""``warehouse-mj bench --train``: how much of training time the simulator gets, against the simulator alone.
 
 Runs a training preset for one warm-up iteration (numba's and torch's first-call costs) and then
 ``iterations`` timed ones in a temporary run folder, with the preset's own settings (rollout
-length, epochs, mini-batches, networks, torch threads). Reported, medians over the timed iterations:
+length, epochs, mini-batches, networks, torch threads). Between the timed iterations, a second
+batch built from the same environment settings (the preset's layouts, density, people,
+near-miss monitor, randomization and MuJoCo threads) steps alone for as many steps, driven by
+the benchmark's cheap pursuit controller, so that each training iteration has a reference
+measured next to it on the same machine. Reported, medians over the timed iterations:
 
-- ``env_steps_per_s``: environment steps over the time spent inside the environment's ``step``;
-- ``train_env_steps_per_s``: the same steps over the whole wall time (inference, stepping,
-  storage, returns, the update);
-- ``train_ratio``: the second over the first, the share of training time the simulator gets;
+- ``env_alone_steps_per_s``: the environment by itself, in the training configuration;
+- ``env_alone_random_steps_per_s``: the same batch driven by uniformly random commands, the
+  workload of an untrained policy (short episodes, many resets), which is what the first
+  iterations of a run, and so this benchmark, train on: it separates what training's policy
+  asks of the environment from what training's own work takes from it;
+- ``env_in_training_steps_per_s``: the same steps over the time spent inside the VecEnv's
+  ``step`` during training (the environment and the wrapper's conversions);
+- ``train_env_steps_per_s``: the steps over the whole wall time (inference, stepping, storage,
+  returns, the update);
+- ``train_ratio``: end to end over the environment alone (each iteration against the reference
+  measured next to it): the share of the simulator's own speed that training keeps;
+- ``in_training_ratio``: the in-training environment rate over the environment alone (below 1:
+  the environment runs slower inside training than by itself);
 - seconds per iteration inside ``step``, collecting (the rollout, inference included) and updating.
 
-Registered with the ``warehouse-mj bench`` command through the entry point group
+Until issue 21 ``train_ratio`` divided by the in-training rate, which hid what training costs
+the environment. Registered with the ``warehouse-mj bench`` command through the entry point group
 ``warehouse_mj.benchmarks`` (pyproject.toml).
 """
 
@@ -26,6 +40,11 @@ from warehouse_mj.errors import UserError
 
 def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int = 6) -> dict[str, Any]:
     """The benchmark's JSON document (see the module docstring)."""
+    import numpy as np
+
+    from warehouse_mj.bench import time_env_steps
+    from warehouse_mj.env.batched import WarehouseNavBatch
+    from warehouse_mj_train import settings as run_settings
     from warehouse_mj_train.presets import load_training_preset
     from warehouse_mj_train.trainer import Trainer
 
@@ -35,28 +54,46 @@ def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int =
             f"bench --train times the PPO trainer's iterations; {preset} is a ddpg preset "
             "(its progress.jsonl logs env-steps/s and gradient-steps/s)"
         )
+    alone = WarehouseNavBatch(run_settings.env_config(settings), envs)
+    alone.warm_route_planners()  # as the trainer does: no reference pays for fields the other had
     with tempfile.TemporaryDirectory(prefix="warehouse-mj-bench-train-") as folder:
         trainer = Trainer(settings, Path(folder))
         try:
             trainer.alg.train_mode()
             trainer.iteration(0)  # warm-up
-            measured = [trainer.iteration(k + 1) for k in range(iterations)]
+            steps_per_round = settings["rollout_steps"]
+            obs = alone.reset()
+            _, obs = time_env_steps(alone, obs, steps_per_round, {})  # its warm-up
+            rng = np.random.default_rng(0)
+            measured, alone_s, random_s = [], [], []
+            for k in range(iterations):
+                measured.append(trainer.iteration(k + 1))
+                elapsed, obs = time_env_steps(alone, obs, steps_per_round, {})
+                alone_s.append(elapsed)
+                random_s.append(_time_random_commands(alone, steps_per_round, rng))
+                obs = alone.observation()
         finally:
             trainer.close()
+            alone.close()
     steps = measured[0].env_steps
 
     def median(values: list[float]) -> float:
         return statistics.median(values)
 
-    env_rate = median([s.env_steps / s.env_step_s for s in measured])
-    train_rate = median([s.env_steps / s.wall_s for s in measured])
-    ratios = [(s.env_steps / s.wall_s) / (s.env_steps / s.env_step_s) for s in measured]
+    alone_rates = [steps / s for s in alone_s]
+    in_training = [s.env_steps / s.env_step_s for s in measured]
+    end_to_end = [s.env_steps / s.wall_s for s in measured]
+    train_ratios = [rate / ref for rate, ref in zip(end_to_end, alone_rates, strict=True)]
     return {
-        "env_steps_per_s": round(env_rate, 1),
-        "train_env_steps_per_s": round(train_rate, 1),
-        "train_ratio": round(median(ratios), 3),
-        "train_ratio_per_iteration": [round(r, 3) for r in ratios],
+        "env_alone_steps_per_s": round(median(alone_rates), 1),
+        "env_alone_random_steps_per_s": round(median([steps / s for s in random_s]), 1),
+        "env_in_training_steps_per_s": round(median(in_training), 1),
+        "train_env_steps_per_s": round(median(end_to_end), 1),
+        "train_ratio": round(median(train_ratios), 3),
+        "in_training_ratio": round(median([r / a for r, a in zip(in_training, alone_rates, strict=True)]), 3),
+        "train_ratio_per_iteration": [round(r, 3) for r in train_ratios],
         "seconds_per_iteration": {
+            "env_alone": round(median(alone_s), 4),
             "env_step": round(median([s.env_step_s for s in measured]), 4),
             "collect": round(median([s.collect_s for s in measured]), 4),
             "update": round(median([s.update_s for s in measured]), 4),
@@ -73,6 +110,22 @@ def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int =
             "ppo": settings["ppo"],
             "encoder_channels": settings["actor"].get("encoder_channels"),
             "density": settings["env"].get("density"),
+            "layout_seeds": settings["env"].get("layout_seeds"),
             "randomization": settings["env"].get("randomization"),
+            "people_behaviour": settings["env"].get("people_behaviour"),
         },
     }
+
+
+def _time_random_commands(env, steps: int, rng) -> float:
+    """Seconds inside ``env.step`` for ``steps`` steps of uniformly random commands in the action box."""
+    import time
+
+    low, high = env.action_low, env.action_high
+    elapsed = 0.0
+    for _ in range(steps):
+        actions = rng.uniform(low, high, size=(env.num_envs, 2))
+        start = time.perf_counter()
+        env.step(actions)
+        elapsed += time.perf_counter() - start
+    return elapsed

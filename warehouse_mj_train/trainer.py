@@ -43,6 +43,8 @@ from warehouse_mj_train.vecenv import OBS_GROUPS
 __all__ = ["ONNX_FILE", "SETTINGS_FILE", "IterationStats", "Trainer", "latest_checkpoint"]
 
 ONNX_FILE = "policy.onnx"
+# Torch threads of the rollout's inference; the update uses the preset's ``torch_threads``.
+ROLLOUT_TORCH_THREADS = 1
 _CHECKPOINT = re.compile(r"^model_(\d+)\.pt$")
 
 
@@ -105,6 +107,7 @@ class Trainer:
         # a resumed run continues the episode sequence instead of replaying its first episodes
         first = self.episodes_started
         batch = WarehouseNavBatch(config, num_envs, first_auto_episode=first + num_envs)
+        batch.warm_route_planners()  # the first rollouts' resets would compute them one by one
         batch.reset(np.arange(first, first + num_envs))
         self.episodes_started = first + num_envs
         self.env = NavVecEnv(batch, reset=False)
@@ -134,17 +137,24 @@ class Trainer:
         env_step_s = 0.0
         start = time.perf_counter()
         obs = env.get_observations()
-        with torch.inference_mode():
-            for _ in range(steps):
-                actions = alg.act(obs)
-                before = time.perf_counter()
-                obs, rewards, dones, extras = env.step(actions)
-                env_step_s += time.perf_counter() - before
-                alg.process_env_step(obs, rewards, dones, extras)
-                finished += extras.get("episodes", [])
-            collect_s = time.perf_counter() - start
-            start = time.perf_counter()
-            alg.compute_returns(obs)
+        # The rollout's inference (one batch of N observations a step) runs on one torch thread:
+        # a second one only hands work over, then spins on a core MuJoCo's threads need for the
+        # physics that follows (bench --train: the environment ran at 0.6 of its own rate).
+        torch.set_num_threads(ROLLOUT_TORCH_THREADS)
+        try:
+            with torch.inference_mode():
+                for _ in range(steps):
+                    actions = alg.act(obs)
+                    before = time.perf_counter()
+                    obs, rewards, dones, extras = env.step(actions)
+                    env_step_s += time.perf_counter() - before
+                    alg.process_env_step(obs, rewards, dones, extras)
+                    finished += extras.get("episodes", [])
+                collect_s = time.perf_counter() - start
+                start = time.perf_counter()
+                alg.compute_returns(obs)
+        finally:
+            torch.set_num_threads(self.settings["torch_threads"])
         losses = alg.update()
         update_s = time.perf_counter() - start
         self.episodes_started += len(finished)

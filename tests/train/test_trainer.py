@@ -75,3 +75,35 @@ def test_resume_restores_weights_optimiser_lambda_and_the_episode_counter(tmp_pa
     finally:
         resumed.close()
         fresh.close()
+
+
+def test_the_rollout_infers_on_one_torch_thread_and_the_update_on_the_preset_s(tmp_path, monkeypatch):
+    """Issue 21: a second inference thread only spun against MuJoCo's; the update keeps its threads."""
+    from warehouse_mj_train import trainer as trainer_module
+
+    settings = _settings("step")
+    settings["torch_threads"] = 2
+    trainer = Trainer(settings, tmp_path / "run")
+    seen_in_step, seen_in_update = [], []
+    step, update = trainer.env.step, trainer.alg.update
+    monkeypatch.setattr(trainer.env, "step", lambda a: (seen_in_step.append(torch.get_num_threads()), step(a))[1])
+    monkeypatch.setattr(trainer.alg, "update", lambda: (seen_in_update.append(torch.get_num_threads()), update())[1])
+    try:
+        trainer.iteration(0)
+    finally:
+        trainer.close()
+    assert seen_in_step == [trainer_module.ROLLOUT_TORCH_THREADS] * settings["rollout_steps"] == [1] * 8
+    assert seen_in_update == [2] and torch.get_num_threads() == 2
+
+
+def test_the_trainer_s_route_planners_start_warm(tmp_path):
+    """Every candidate goal's field is computed before the first rollout: no reset pays a search."""
+    trainer = Trainer(_settings("step"), tmp_path / "run")
+    try:
+        world = trainer.env.env.worlds[0]
+        computed = world.planner.fields_computed
+        assert computed == len({world.planner._node(np.array([c.x_m, c.y_m]), "goal") for c in world.layout.candidates})
+        trainer.iteration(0)  # 1 s episodes: every environment resets during it
+        assert world.planner.fields_computed == computed
+    finally:
+        trainer.close()

@@ -485,6 +485,17 @@ class WarehouseNavBatch(ActionSpace):
             giving_way=people.giving_way[local].copy(),
         )
 
+    def warm_route_planners(self) -> None:
+        """Compute every layout's route-planning field for each candidate goal now, not in the first resets.
+
+        Resets plan routes on a per-goal Dijkstra field that the planner caches; a fresh batch
+        computes each field at the first reset that needs it (about 14 ms each, 31 goals per
+        medium layout), which a training run's first hundreds of resets pay inside its rollouts.
+        Warming them changes no route: the same fields, computed earlier.
+        """
+        for world in self.worlds:
+            world.planner.warm([(c.x_m, c.y_m) for c in world.layout.candidates])
+
     def scene_summary(self) -> dict:
         """Obstacle counts and model sizes of the first layout's scene (what a benchmark reports)."""
         world = self.worlds[0]

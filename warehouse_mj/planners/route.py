@@ -198,6 +198,11 @@ class RoutePlanner:
         return dist, pred
 
     # ----- public queries --------------------------------------------------------------------
+    def warm(self, goals_xy) -> None:
+        """Compute and cache the fields of these goals now (at most ``cache_size`` stay cached)."""
+        for goal in np.asarray(goals_xy, dtype=float).reshape(-1, 2):
+            self._search(self._node(goal, "goal"))
+
     def distance_field(self, goal_xy) -> np.ndarray:
         """(rows, cols) coarse cost-to-go to the goal in metres-equivalent, inf where unreachable.
 
