@@ -373,13 +373,7 @@ class PhysicsWorld:
         self.agvs.reset(local, [p.generators["agvs"] for p in plans], keepout[:, :1], keepout_m)
         self.people_rng.seed(local, [p.step_key(seed, "people") for p in plans])
         self.agv_rng.seed(local, [p.step_key(seed, "agvs") for p in plans])
-        self.mocap_pos[local, self.people_slice, :2] = self.people.xy[local]
-        self.mocap_pos[local, self.people_slice, 2] = self.people_z
-        self.mocap_pos[local, self.agv_slice, :2] = self.agvs.xy[local]
-        self.mocap_pos[local, self.agv_slice, 2] = self.agv_z
-        self.mocap_quat[local, self.agv_slice, 0] = np.cos(0.5 * self.agvs.yaw_rad[local])
-        self.mocap_quat[local, self.agv_slice, 1:3] = 0.0
-        self.mocap_quat[local, self.agv_slice, 3] = np.sin(0.5 * self.agvs.yaw_rad[local])
+        self._write_moving_poses(self.mocap_pos, self.mocap_quat, local, local)
         # the rollout controls hold every mocap pose: refresh them (debris, heights, parked slots)
         self.controls.pos[local] = self.mocap_pos[local][:, None]
         self.controls.quat[local] = self.mocap_quat[local][:, None]
@@ -391,6 +385,23 @@ class PhysicsWorld:
             self.batch.step(group, nstep=int(whole + 1) * self.substeps)
         self.warning_counts[local] = self.batch.warning[local][:, _FAULT_WARNINGS, 1]
         self.standing_s[local] = np.inf
+
+    def _write_moving_poses(
+        self, mocap_pos: np.ndarray, mocap_quat: np.ndarray, rows: np.ndarray, local: np.ndarray
+    ) -> None:
+        """Pose the people and AGVs of environments ``local`` in rows ``rows`` of (rows, nmocap, 3|4) arrays.
+
+        Their simulations' current positions on the floor (body centres at half their height) and
+        the AGVs' headings: what a reset writes into the batch and a state read into its copy.
+        """
+        mocap_pos[rows, self.people_slice, :2] = self.people.xy[local]
+        mocap_pos[rows, self.people_slice, 2] = self.people_z
+        mocap_pos[rows, self.agv_slice, :2] = self.agvs.xy[local]
+        mocap_pos[rows, self.agv_slice, 2] = self.agv_z
+        half_yaw_rad = 0.5 * self.agvs.yaw_rad[local]
+        mocap_quat[rows, self.agv_slice, 0] = np.cos(half_yaw_rad)
+        mocap_quat[rows, self.agv_slice, 1:3] = 0.0
+        mocap_quat[rows, self.agv_slice, 3] = np.sin(half_yaw_rad)
 
     # ----- ground truth of one environment's obstacles, for consumers that explain outcomes ------
     def obstacles(self, local: int) -> ObstacleTruth:
@@ -447,14 +458,7 @@ class PhysicsWorld:
             self._scratch = mujoco.MjData(self.model)
         data = self._scratch
         self.batch.get_data(local, data)
-        data.mocap_pos[self.people_slice, :2] = self.people.xy[local]
-        data.mocap_pos[self.people_slice, 2] = self.people_z
-        data.mocap_pos[self.agv_slice, :2] = self.agvs.xy[local]
-        data.mocap_pos[self.agv_slice, 2] = self.agv_z
-        half_yaw_rad = 0.5 * self.agvs.yaw_rad[local]
-        data.mocap_quat[self.agv_slice, 0] = np.cos(half_yaw_rad)
-        data.mocap_quat[self.agv_slice, 1:3] = 0.0
-        data.mocap_quat[self.agv_slice, 3] = np.sin(half_yaw_rad)
+        self._write_moving_poses(data.mocap_pos[None], data.mocap_quat[None], np.array([0]), np.array([local]))
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         state = np.empty(mujoco.mj_stateSize(self.model, spec))
         mujoco.mj_getState(self.model, data, state, spec)

@@ -275,12 +275,13 @@ def collision_visibility_split(group: Sequence[dict]) -> dict:
         if not measured:
             continue
         bins = [view_bin(v) for v in measured]
+        avoidable = sum(v.get("avoidable_by_braking") is True for v in measured)
         out[kind] = {
             "collisions": len(measured),
             "bins": {name: bins.count(name) for name in VIEW_BINS},
             "median_in_view_s": float(np.median([v["in_view_s"] for v in measured])),
-            "avoidable_by_braking": sum(v.get("avoidable_by_braking") is True for v in measured),
-            "avoidable_share": sum(v.get("avoidable_by_braking") is True for v in measured) / len(measured),
+            "avoidable_by_braking": avoidable,
+            "avoidable_share": avoidable / len(measured),
         }
     return {"collision_visibility": out}
 

@@ -88,9 +88,7 @@ class LineOfSight:
             return 0.0
         half_width = size[0] if kind == mujoco.mjtGeom.mjGEOM_CAPSULE else min(size[0], size[1])
         normal = np.array([-offset[1], offset[0]]) / centre_m
-        pos = np.array([target_xy[0], target_xy[1], centre_z])
-        c, s = math.cos(target_yaw), math.sin(target_yaw)
-        mat = np.array([c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0])
+        pos, mat = _geom_pose(target_xy, target_yaw, centre_z)
         best = None
         for side in (0.0, FLANK_FRACTION, -FLANK_FRACTION):
             aim = offset + side * half_width * normal
@@ -107,6 +105,12 @@ class LineOfSight:
         return best
 
 
+def _geom_pose(xy: np.ndarray, yaw_rad: float, centre_z: float) -> tuple[np.ndarray, np.ndarray]:
+    """(position, row-major 3x3 rotation) of an upright obstacle geom, as ``mju_rayGeom`` takes them."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    return np.array([xy[0], xy[1], centre_z]), np.array([c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0])
+
+
 def footprint_extent_m(robot: RobotSpec, bearing_rad: float) -> float:
     """Distance from the lidar (the footprint's centre) to the footprint's edge along a body-frame bearing."""
     half_length, half_width = 0.5 * robot.footprint_length_m, 0.5 * robot.footprint_width_m
@@ -114,12 +118,6 @@ def footprint_extent_m(robot: RobotSpec, bearing_rad: float) -> float:
     along = half_length / c if c > 1e-9 else math.inf
     across = half_width / s if s > 1e-9 else math.inf
     return min(along, across)
-
-
-def stopping_distance_m(speed_mps: float, latency_s: float, decel_mps2: float) -> tuple[float, float]:
-    """(distance m, time s) to stop from ``speed_mps``: the latency at speed, then braking at ``decel_mps2``."""
-    brake_s = speed_mps / decel_mps2
-    return speed_mps * latency_s + 0.5 * speed_mps * brake_s, latency_s + brake_s
 
 
 def braking_travel_m(elapsed_s: np.ndarray, speed_mps: float, latency_s: float, decel_mps2: float) -> np.ndarray:
@@ -147,9 +145,7 @@ def surface_gap_m(
     centre_m = math.hypot(offset[0], offset[1])
     if centre_m < 1e-9:
         return -1.0
-    c, s = math.cos(target_yaw), math.sin(target_yaw)
-    mat = np.array([c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0])
-    pos = np.array([target_xy[0], target_xy[1], centre_z])
+    pos, mat = _geom_pose(target_xy, target_yaw, centre_z)
     pnt = np.array([robot_xy[0], robot_xy[1], sight.robot.lidar_height_m])
     vec = np.array([offset[0] / centre_m, offset[1] / centre_m, 0.0])
     surface_m = mujoco.mju_rayGeom(pos, mat, size, pnt, vec, kind)
@@ -210,7 +206,7 @@ def collision_visibility(
     while first > 0 and visible[first - 1]:
         first -= 1
     speed0 = max(float(trajectory[first, 4]), 0.0)
-    stop_m, _ = stopping_distance_m(speed0, latency_s, robot.max_decel_mps2)
+    stop_m = speed0 * latency_s + robot.stopping_distance_m(speed0)
     # the robot braking straight ahead from its pose at first sight, against the collider's real path
     yaw0 = float(trajectory[first, 3])
     heading = np.array([math.cos(yaw0), math.sin(yaw0)])
