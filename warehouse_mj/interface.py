@@ -26,7 +26,9 @@ if TYPE_CHECKING:
     from warehouse_mj.nearmiss import NearMissConfig, NearMissState
     from warehouse_mj.robot import RobotSpec
 
-Observation = dict[str, np.ndarray]  # {"scan": (N, 3, B) float32, "proprio": (N, 4) float32}
+# {"scan": (N, 3, B) float32, "proprio": (N, 4) float32}, and with EnvConfig.privileged also
+# "privileged": (N, PRIVILEGED_DIM) float32, ground truth for critics and teachers (warehouse_mj.privileged)
+Observation = dict[str, np.ndarray]
 StepResult = tuple[Observation, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]
 
 
@@ -189,6 +191,10 @@ class NavBatch(Protocol):
 
     def obstacles(self, env: int) -> ObstacleTruth:
         """Environment ``env``'s people, AGVs and placed debris now: ground truth, read-only."""
+        ...
+
+    def warm_route_planners(self) -> None:
+        """Compute the route planners' fields for every candidate goal now (speed only: no route changes)."""
         ...
 
     def close(self) -> None:

@@ -6,7 +6,10 @@ length, epochs, mini-batches, networks, torch threads). Between the timed iterat
 batch built from the same environment settings (the preset's layouts, density, people,
 near-miss monitor, randomization and MuJoCo threads) steps alone for as many steps, driven by
 the benchmark's cheap pursuit controller, so that each training iteration has a reference
-measured next to it on the same machine. Reported, medians over the timed iterations:
+measured next to it on the same machine. With ``processes`` > 1 the trainer steps its
+environments in that many worker processes (``train --processes``) and the reference is a
+``ParallelNavBatch`` of as many workers, so each ratio compares like with like; running it for 1,
+2, 4, ... processes gives the scaling. Reported, medians over the timed iterations:
 
 - ``env_alone_steps_per_s``: the environment by itself, in the training configuration;
 - ``env_alone_random_steps_per_s``: the same batch driven by uniformly random commands, the
@@ -38,12 +41,15 @@ from typing import Any
 from warehouse_mj.errors import UserError
 
 
-def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int = 6) -> dict[str, Any]:
+def run_train_bench(
+    preset: str = "near_miss", envs: int = 64, iterations: int = 6, processes: int = 1
+) -> dict[str, Any]:
     """The benchmark's JSON document (see the module docstring)."""
     import numpy as np
 
     from warehouse_mj.bench import time_env_steps
     from warehouse_mj.env.batched import WarehouseNavBatch
+    from warehouse_mj.env.parallel import ParallelNavBatch
     from warehouse_mj_train import settings as run_settings
     from warehouse_mj_train.presets import load_training_preset
     from warehouse_mj_train.trainer import Trainer
@@ -54,10 +60,13 @@ def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int =
             f"bench --train times the PPO trainer's iterations; {preset} is a ddpg preset "
             "(its progress.jsonl logs env-steps/s and gradient-steps/s)"
         )
-    alone = WarehouseNavBatch(run_settings.env_config(settings), envs)
+    if processes > envs:
+        raise UserError(f"--processes {processes} is more than the {envs} environments")
+    config = run_settings.env_config(settings)
+    alone = ParallelNavBatch(config, envs, workers=processes) if processes > 1 else WarehouseNavBatch(config, envs)
     alone.warm_route_planners()  # as the trainer does: no reference pays for fields the other had
     with tempfile.TemporaryDirectory(prefix="warehouse-mj-bench-train-") as folder:
-        trainer = Trainer(settings, Path(folder))
+        trainer = Trainer(settings, Path(folder), processes=processes)
         try:
             trainer.alg.train_mode()
             trainer.iteration(0)  # warm-up
@@ -102,6 +111,7 @@ def run_train_bench(preset: str = "near_miss", envs: int = 64, iterations: int =
         "settings": {
             "preset": settings["preset"],
             "envs": envs,
+            "processes": processes,
             "env_steps_per_iteration": steps,
             "rollout_steps": settings["rollout_steps"],
             "iterations": iterations,

@@ -53,6 +53,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--envs", type=positive_int, help="environments stepped together (default: the preset's)")
     parser.add_argument("--iterations", type=positive_int, help="total PPO iterations (default: the preset's budget)")
     parser.add_argument(
+        "--processes",
+        type=positive_int,
+        default=1,
+        help="PPO: worker processes that step the environments (default: 1; the same episodes and losses with any)",
+    )
+    parser.add_argument(
         "--minutes", type=positive_minutes, help="DDPG: total training minutes, across --resume (default: the preset's)"
     )
     parser.add_argument("--seed", type=non_negative_int, help="training seed (default: the preset's, 0)")
@@ -87,6 +93,8 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     if settings.get("algorithm") == "ddpg":
+        if args.processes != 1:
+            raise UserError("--processes is for PPO presets; the ddpg baseline steps its environments in one process")
         if args.checkpoint_every is not None:
             raise UserError("--checkpoint-every counts PPO iterations; a ddpg preset saves by --checkpoint-minutes")
         if args.checkpoint_minutes is not None:  # a resumable change: not in the run's fingerprint
@@ -94,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
         return _run_ddpg(args, settings)
     if args.checkpoint_minutes is not None:
         raise UserError("--checkpoint-minutes is for ddpg presets; a PPO run saves every --checkpoint-every iterations")
+    if args.processes > settings["envs"]:
+        raise UserError(f"--processes {args.processes} is more than the run's {settings['envs']} environments")
     return _run_ppo(args, settings)
 
 
@@ -105,7 +115,7 @@ def _run_ppo(args: argparse.Namespace, settings: dict) -> int:
     from warehouse_mj_train.trainer import ONNX_FILE, Trainer
 
     checkpoint_every = args.checkpoint_every or DEFAULT_CHECKPOINT_EVERY
-    trainer = Trainer(settings, args.out, resume=args.resume)
+    trainer = Trainer(settings, args.out, resume=args.resume, processes=args.processes)
     total = settings["iterations"]
     logger = RunLogger(args.out, start_iteration=trainer.start_iteration)
     bar = tqdm(total=total, initial=trainer.start_iteration, unit="it", disable=args.no_progress, dynamic_ncols=True)

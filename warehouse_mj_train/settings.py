@@ -8,6 +8,10 @@ A preset (``training/presets/<name>.yaml``, or a user's copy) holds everything a
 - ``iterations``: the default budget; ``torch_threads``: threads of the update;
 - ``near_miss_advantage``: ``mode`` (off, step, gae) and the ``lambda_schedule``;
 - ``ppo``: rsl-rl PPO's arguments; ``actor`` / ``critic``: the networks (rsl-rl model configs);
+- ``obs_groups``: optional, the observation groups each network reads (rsl-rl's ``obs_groups``),
+  by default ``scan`` and ``proprio`` for both; a critic that also reads ``privileged`` (the
+  simulator's ground truth, ``warehouse_mj.privileged``) is an asymmetric actor-critic, and the
+  environment then computes that group. The actor never reads it: a deployed policy has no such input;
 - ``algorithm``: optional, ``ppo``. A preset with ``algorithm: ddpg`` is the DDPG baseline's, with
   settings of its own (``warehouse_mj_train.ddpg_settings``); both share ``check_env``,
   ``fill_range_max``, ``env_config`` and ``fingerprint`` from here.
@@ -41,7 +45,12 @@ TOP_LEVEL_KEYS = (
     "ppo",
     "actor",
     "critic",
+    "obs_groups",
 )
+# The groups a deployed policy reads, and the ground truth a critic may read besides
+POLICY_GROUPS = ("scan", "proprio")
+PRIVILEGED_GROUP = "privileged"
+DEFAULT_OBS_GROUPS = {"actor": list(POLICY_GROUPS), "critic": list(POLICY_GROUPS)}
 # Settings that may change between a run and its resumption: how long it runs (PPO's iterations,
 # the DDPG baseline's minutes) and how often the DDPG baseline saves; a key a run does not have
 # changes nothing in its fingerprint.
@@ -80,7 +89,7 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     unknown = sorted(set(settings) - set(TOP_LEVEL_KEYS))
     if unknown:
         raise UserError(f"{source}: unknown training setting {unknown[0]!r}; known: {', '.join(TOP_LEVEL_KEYS)}")
-    optional = ("algorithm", "preset", "description", "seed")
+    optional = ("algorithm", "preset", "description", "seed", "obs_groups")
     missing = [k for k in TOP_LEVEL_KEYS if k not in settings and k not in optional]
     if settings.get("algorithm", "ppo") != "ppo":
         raise UserError(f"{source}: these are PPO settings; algorithm must be ppo, got {settings['algorithm']!r}")
@@ -122,11 +131,40 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
         LambdaSchedule(**schedule)
     except (TypeError, ValueError) as exc:
         raise UserError(f"{source}: near_miss_advantage.lambda_schedule: {exc}") from None
+    check_obs_groups(out.get("obs_groups", DEFAULT_OBS_GROUPS), source)
     for key in ("actor", "critic"):
         if "class_name" not in out[key]:
             raise UserError(f"{source}: {key} needs a class_name (e.g. warehouse_mj_train.models:ScanModel)")
         fill_range_max(out[key], key, source)
     return out
+
+
+def check_obs_groups(obs_groups: Any, source: str) -> None:
+    """Refuse observation sets rsl-rl or deployment could not use, with one line.
+
+    ``actor`` and ``critic`` each name groups of ``scan``, ``proprio`` and ``privileged``; both
+    need the scan (the ScanModel's encoder input). The actor must read exactly the policy's
+    groups: an exported policy has no ground truth to read.
+    """
+    known = (*POLICY_GROUPS, PRIVILEGED_GROUP)
+    if not isinstance(obs_groups, Mapping) or set(obs_groups) != {"actor", "critic"}:
+        raise UserError(f"{source}: obs_groups must map actor and critic to lists of groups ({', '.join(known)})")
+    for name, groups in obs_groups.items():
+        if not isinstance(groups, list) or not groups or any(g not in known for g in groups):
+            raise UserError(f"{source}: obs_groups.{name} must list groups of {', '.join(known)}, got {groups!r}")
+        if len(set(groups)) != len(groups) or "scan" not in groups:
+            raise UserError(f"{source}: obs_groups.{name} must name the scan once and no group twice, got {groups!r}")
+    if list(obs_groups["actor"]) != list(POLICY_GROUPS):
+        raise UserError(
+            f"{source}: obs_groups.actor must be {list(POLICY_GROUPS)}: a deployed policy reads the lidar and "
+            f"proprioception only (ground truth is for the critic), got {obs_groups['actor']!r}"
+        )
+
+
+def reads_privileged(settings: Mapping[str, Any]) -> bool:
+    """Whether any network of the run reads the privileged group (the environment must compute it)."""
+    groups = settings.get("obs_groups", DEFAULT_OBS_GROUPS)
+    return any(PRIVILEGED_GROUP in names for names in groups.values())
 
 
 def check_step_size(ppo: Mapping[str, Any], source: str) -> None:
@@ -187,6 +225,8 @@ def env_config(settings: Mapping[str, Any]):
     env = dict(settings["env"])
     if isinstance(env.get("layout_seeds"), list):
         env["layout_seeds"] = tuple(env["layout_seeds"])
+    if reads_privileged(settings):
+        env["privileged"] = True
     return EnvConfig.from_dict({**env, "seed": settings["seed"]}, "training env")
 
 
@@ -202,7 +242,7 @@ def rsl_rl_config(settings: Mapping[str, Any]) -> dict[str, Any]:
     return copy.deepcopy(
         {
             "num_steps_per_env": settings["rollout_steps"],
-            "obs_groups": {"actor": ["scan", "proprio"], "critic": ["scan", "proprio"]},
+            "obs_groups": settings.get("obs_groups", DEFAULT_OBS_GROUPS),
             "algorithm": algorithm,
             "actor": settings["actor"],
             "critic": settings["critic"],

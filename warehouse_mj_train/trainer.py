@@ -82,13 +82,19 @@ def latest_checkpoint(run_dir: Path) -> tuple[int, Path] | None:
 class Trainer:
     """One training run in ``run_dir`` (see the module docstring)."""
 
-    def __init__(self, settings: dict[str, Any], run_dir: Path, resume: bool = False) -> None:
+    def __init__(self, settings: dict[str, Any], run_dir: Path, resume: bool = False, processes: int = 1) -> None:
+        """``processes`` > 1 steps the environments in that many worker processes (``ParallelNavBatch``).
+
+        It is how the run executes, not what it learns: the episodes, and so the losses, are
+        the same with any number of processes, and a run may resume with another.
+        """
         self.settings = settings
         self.run_dir = Path(run_dir)
         self._prepare_run_dir(resume)
         torch.set_num_threads(settings["torch_threads"])
         torch.manual_seed(settings["seed"])
         from warehouse_mj.env.batched import WarehouseNavBatch
+        from warehouse_mj.env.parallel import ParallelNavBatch
         from warehouse_mj_train.ppo import NearMissPPO
         from warehouse_mj_train.vecenv import NavVecEnv
 
@@ -103,10 +109,13 @@ class Trainer:
             self.episodes_started = int(loaded.get("trainer_state", {}).get("episodes_started", 0))
         config = run_settings.env_config(settings)
         num_envs = settings["envs"]
-        # one process: on two cores it is faster than worker processes (warehouse_mj/bench.py);
-        # a resumed run continues the episode sequence instead of replaying its first episodes
+        # one process by default: on two cores it is faster than worker processes (bench --train
+        # --processes); a resumed run continues the episode sequence instead of replaying its first episodes
         first = self.episodes_started
-        batch = WarehouseNavBatch(config, num_envs, first_auto_episode=first + num_envs)
+        if processes > 1:
+            batch = ParallelNavBatch(config, num_envs, workers=processes, first_auto_episode=first + num_envs)
+        else:
+            batch = WarehouseNavBatch(config, num_envs, first_auto_episode=first + num_envs)
         batch.warm_route_planners()  # the first rollouts' resets would compute them one by one
         batch.reset(np.arange(first, first + num_envs))
         self.episodes_started = first + num_envs

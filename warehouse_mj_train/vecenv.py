@@ -7,7 +7,9 @@ single-process ``WarehouseNavBatch`` and a process-parallel ``ParallelNavBatch``
 Per step it returns ``(obs, rewards, dones, extras)``:
 
 - ``obs``: a TensorDict with the environment's groups, ``scan`` (N, 3, B) and ``proprio`` (N, 4),
-  float32, the same groups every step (rsl-rl fixes its storage from the first one).
+  float32, and ``privileged`` (N, PRIVILEGED_DIM) when the environment computes it (the critic's
+  or a teacher's, never the actor's: ``OBS_GROUPS`` are what a deployed policy reads), the same
+  groups every step (rsl-rl fixes its storage from the first one).
 - ``actions`` in are raw Gaussian samples in an unbounded space; ``squash_actions`` (the one
   definition, shared with the checkpoint and ONNX paths) maps them into the robot's action box.
 - ``dones``: terminated (goal, collision) or truncated (timeout, fault).
@@ -46,7 +48,7 @@ from tensordict import TensorDict
 from warehouse_mj.interface import NavBatch
 from warehouse_mj_train.models import squash_actions
 
-OBS_GROUPS = ("scan", "proprio")
+OBS_GROUPS = ("scan", "proprio")  # what a deployed policy reads; the environment may add "privileged"
 
 
 class NavVecEnv(VecEnv):
@@ -63,7 +65,9 @@ class NavVecEnv(VecEnv):
         self.cfg = dataclasses.asdict(env.config)
         self._low = torch.as_tensor(env.action_low, dtype=torch.float32, device=device)
         self._high = torch.as_tensor(env.action_high, dtype=torch.float32, device=device)
-        self._obs = self._to_tensordict(env.reset() if reset else env.observation())
+        first = env.reset() if reset else env.observation()
+        self.groups = tuple(first)  # the environment's groups: OBS_GROUPS, and "privileged" if configured
+        self._obs = self._to_tensordict(first)
 
     # ----- the VecEnv contract ----------------------------------------------------------------
     @property
@@ -110,7 +114,7 @@ class NavVecEnv(VecEnv):
         if episodes:
             done_ids = torch.as_tensor(info["done_ids"], device=self.device)
             final = self._obs.clone()
-            for group in OBS_GROUPS:
+            for group in self.groups:
                 final[group][done_ids] = torch.as_tensor(info["final_obs"][group], device=self.device)
             extras["finished_success"] = [e["outcome"] == "success" for e in episodes]
             extras["log"] = _episode_log(episodes)
@@ -126,7 +130,7 @@ class NavVecEnv(VecEnv):
 
     def _to_tensordict(self, obs: dict[str, np.ndarray]) -> TensorDict:
         return TensorDict(
-            {g: torch.as_tensor(obs[g], dtype=torch.float32, device=self.device) for g in OBS_GROUPS},
+            {g: torch.as_tensor(obs[g], dtype=torch.float32, device=self.device) for g in self.groups},
             batch_size=[self.num_envs],
             device=self.device,
         )

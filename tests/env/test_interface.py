@@ -33,6 +33,7 @@ _METHODS = (
     "obstacles",
     "physics_model",
     "physics_state",
+    "warm_route_planners",
     "close",
 )
 

@@ -11,27 +11,44 @@ from warehouse_mj.errors import UserError
 
 
 def test_parallel_batch_runs_the_same_episodes(small_config):
-    single = WarehouseNavBatch(small_config, num_envs=4)
-    parallel = ParallelNavBatch(small_config, num_envs=4, workers=2)
+    """Step for step the same as one batch, with three layouts split across the workers and auto-resets.
+
+    Six environments over three layouts and two workers: each worker's block crosses a layout
+    boundary, and short timeouts end episodes every few steps, so the parent's episode numbering
+    is exercised many times.
+    """
+    config = small_config.replace(
+        layout_seeds=(3, 4, 5), timeout_base_s=1.0, timeout_speed_fraction=100.0, privileged=True
+    )
+    single = WarehouseNavBatch(config, num_envs=6, first_auto_episode=100)
+    parallel = ParallelNavBatch(config, num_envs=6, workers=4, first_auto_episode=100)
     try:
         obs_s = single.reset()
         obs_p = parallel.reset()
         np.testing.assert_array_equal(obs_s["scan"], obs_p["scan"])
-        finished = []
+        episodes_s, episodes_p = [], []
         for k in range(40):
-            actions = np.tile([0.7, 0.4 * np.sin(0.2 * k)], (4, 1))
+            actions = np.column_stack([np.linspace(0.2, 1.2, 6), 0.4 * np.sin(0.2 * k + np.arange(6))])
             obs_s, reward_s, term_s, trunc_s, info_s = single.step(actions)
-            obs_p, reward_p, _, _, info_p = parallel.step(actions)
-            if term_s.any() or trunc_s.any():
-                finished.append(k)
-                break  # after an auto-reset the two number their next episodes differently
-            np.testing.assert_array_equal(obs_s["proprio"], obs_p["proprio"])
+            obs_p, reward_p, term_p, trunc_p, info_p = parallel.step(actions)
+            assert set(obs_p) == {"scan", "proprio", "privileged"}
+            for group in obs_s:
+                np.testing.assert_array_equal(obs_s[group], obs_p[group])
+            if "final_obs" in info_s:
+                for group in obs_s:
+                    np.testing.assert_array_equal(info_s["final_obs"][group], info_p["final_obs"][group])
             np.testing.assert_array_equal(reward_s, reward_p)
+            np.testing.assert_array_equal(term_s | trunc_s, term_p | trunc_p)
             np.testing.assert_array_equal(info_s["near_miss_penalty"], info_p["near_miss_penalty"])
+            np.testing.assert_array_equal(info_s["episode_index"], info_p["episode_index"])
             assert set(info_p["reward_terms"]) == set(info_s["reward_terms"])
-        if finished:
-            assert [e["env"] for e in info_p["episodes"]] == [e["env"] for e in info_s["episodes"]]
-            np.testing.assert_array_equal(info_p["done_ids"], info_s["done_ids"])
+            episodes_s += info_s.get("episodes", [])
+            episodes_p += info_p.get("episodes", [])
+        assert len(episodes_s) >= 12  # several rounds of auto-reset
+        assert [(e["env"], e["episode"], e["layout_seed"]) for e in episodes_p] == [
+            (e["env"], e["episode"], e["layout_seed"]) for e in episodes_s
+        ]
+        np.testing.assert_array_equal(single.state().episode_index, parallel.state().episode_index)
     finally:
         parallel.close()
 

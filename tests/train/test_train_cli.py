@@ -123,6 +123,19 @@ def test_resume_refuses_a_folder_made_with_other_settings(tmp_path):
             "not a warehouse-mj policy checkpoint",
         ),
         (lambda tmp: ["--out", str(_under_a_file(tmp))], "cannot write"),
+        (lambda tmp: ["--processes", "99"], "more than the run's"),
+        (lambda tmp: ["--preset", "ddpg_binary", "--processes", "2"], "--processes is for PPO presets"),
+        (
+            lambda tmp: [
+                "--preset",
+                str(_small_preset(tmp, obs_groups={"actor": ["scan", "proprio", "privileged"], "critic": ["scan"]})),
+            ],
+            "a deployed policy reads the lidar and proprioception only",
+        ),
+        (
+            lambda tmp: ["--preset", str(_small_preset(tmp, obs_groups={"actor": ["scan"], "critic": ["x"]}))],
+            "obs_groups.critic must list groups",
+        ),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, make_args, message):

@@ -107,3 +107,34 @@ def test_the_trainer_s_route_planners_start_warm(tmp_path):
         assert world.planner.fields_computed == computed
     finally:
         trainer.close()
+
+
+def test_a_run_logs_the_same_losses_with_one_and_two_processes(tmp_path):
+    """Worker processes change how the environments step, not what the run learns.
+
+    Two layouts over 6 environments (a worker's block crosses the layout boundary) and 1 s
+    episodes, so both runs auto-reset many environments: the losses, the rewards' outcomes and the
+    weights after three iterations are equal bit for bit.
+    """
+    settings = _settings("step")
+    settings["envs"] = 6
+    settings["env"]["layout_seeds"] = [3, 4]
+    settings = run_settings.validate(settings, "test settings")
+    runs = {}
+    for processes in (1, 2):
+        torch.manual_seed(0)
+        trainer = Trainer(settings, tmp_path / f"p{processes}", processes=processes)
+        try:
+            trainer.alg.train_mode()
+            stats = [trainer.iteration(k) for k in range(3)]
+            runs[processes] = (stats, trainer.alg.actor.state_dict(), trainer.episodes_started)
+        finally:
+            trainer.close()
+    (one, weights_one, started_one), (two, weights_two, started_two) = runs[1], runs[2]
+    assert sum(s.episodes for s in one) >= 12
+    assert [s.losses for s in one] == [s.losses for s in two]
+    assert [(s.episodes, s.success, s.collision, s.mean_penalty) for s in one] == [
+        (s.episodes, s.success, s.collision, s.mean_penalty) for s in two
+    ]
+    assert started_one == started_two
+    _assert_same_tensors(weights_one, weights_two)

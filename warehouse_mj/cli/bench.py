@@ -27,7 +27,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--processes",
         type=positive_int,
         default=1,
-        help="worker processes for batches of 2+ environments (default 1: one batch, physics on all cores)",
+        help=(
+            "worker processes for batches of 2+ environments, with --train the trainer's "
+            "(default 1: one batch, physics on all cores)"
+        ),
     )
     parser.add_argument("--json", type=output_file, metavar="FILE", help="also write the result to FILE")
     parser.add_argument(
@@ -50,7 +53,10 @@ def run(args: argparse.Namespace) -> int:
     """Run the benchmark (the environment's, or with --train the training loop's) and print its JSON."""
     from warehouse_mj.fileio import write_text_atomic
 
-    result = _train_benchmark()(args.train_preset, args.envs, args.iterations) if args.train else _env_benchmark(args)
+    if args.train:
+        result = _train_benchmark()(args.train_preset, args.envs, args.iterations, processes=args.processes)
+    else:
+        result = _env_benchmark(args)
     result["settings"]["cpus"] = os.cpu_count()
     text = json.dumps(result, indent=2)
     print(text)

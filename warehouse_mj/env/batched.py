@@ -40,6 +40,7 @@ from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonito
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK, normalize_scan, write_proprio
 from warehouse_mj.obstacles import obstacle_counts
 from warehouse_mj.planners import RouteFollower
+from warehouse_mj.privileged import DRAW_TERMS, PRIVILEGED_DIM
 from warehouse_mj.randomization import RandomizationPreset, corrupt_scan
 from warehouse_mj.rng import BatchRNG
 from warehouse_mj.robot import DiffDrive, load_robot_spec
@@ -85,9 +86,14 @@ class WarehouseNavBatch(ActionSpace):
     ``step`` returns (obs, reward, terminated, truncated, info); with ``auto_reset`` (the default)
     an environment whose episode ended is reset before ``step`` returns, its last observation in
     info["final_obs"]; without it, the caller resets it (``reset_envs``) before stepping it again.
-    Auto-reset numbers the new episodes ``first_auto_episode``, then every ``auto_episode_stride``
-    (default: N, N+1, ...): a process-parallel batch gives each worker its own first number and
-    the worker count as stride, so that no two workers run the same episode.
+    Auto-reset numbers the new episodes ``first_auto_episode``, ``first_auto_episode`` + 1, ...
+    (default N, N+1, ...) in the order of the environments that finished.
+
+    A batch may be one block of a larger one (``env_offset``, ``batch_envs``: a worker of
+    ``ParallelNavBatch`` holds environments ``env_offset`` .. ``env_offset + num_envs - 1`` of
+    ``batch_envs``): the layouts are then spread over the whole batch, so that each environment
+    drives the layout it would drive in one process and episode k is the same episode wherever it
+    runs.
     """
 
     def __init__(
@@ -96,12 +102,17 @@ class WarehouseNavBatch(ActionSpace):
         num_envs: int = 1,
         auto_reset: bool = True,
         first_auto_episode: int | None = None,
-        auto_episode_stride: int = 1,
+        env_offset: int = 0,
+        batch_envs: int | None = None,
     ) -> None:
         config = config or EnvConfig()
         config.validate()
         if not isinstance(num_envs, int) or num_envs < 1:
             raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
+        batch_envs = num_envs if batch_envs is None else batch_envs
+        if not 0 <= env_offset <= batch_envs - num_envs:
+            last = env_offset + num_envs - 1
+            raise ValueError(f"environments {env_offset}..{last} are not in a batch of {batch_envs}")
         route_mujoco_warnings()
         self.config = config
         self.num_envs = num_envs
@@ -113,8 +124,9 @@ class WarehouseNavBatch(ActionSpace):
         self.near_miss_config = NearMissConfig.load(config.near_miss)
         layouts = load_layouts(config, self.robot)
         self.layouts = layouts
-        # Contiguous blocks of environments per layout, so that each world's rows are a slice.
-        world_of_env = np.arange(num_envs) * len(layouts) // num_envs
+        # Contiguous blocks of environments per layout (of the whole batch, see the class
+        # docstring), so that each world's rows are a slice.
+        world_of_env = (env_offset + np.arange(num_envs)) * len(layouts) // batch_envs
         self.worlds: list[PhysicsWorld] = []
         for w, layout in enumerate(layouts):
             ids = np.flatnonzero(world_of_env == w)
@@ -164,8 +176,10 @@ class WarehouseNavBatch(ActionSpace):
         for world in self.worlds:
             self.has_people[world.rows] = world.counts.people > 0
         self.subgoal_xy = np.zeros((n, 2))
+        # the privileged group (config.privileged): ground truth for critics and teachers
+        self.privileged = np.zeros((n, PRIVILEGED_DIM), dtype=np.float32) if config.privileged else None
+        self.draw_values = np.zeros((n, len(DRAW_TERMS)))  # the episode's draws of DRAW_TERMS
         self._first_auto_episode = num_envs if first_auto_episode is None else int(first_auto_episode)
-        self._auto_episode_stride = int(auto_episode_stride)
         self._next_episode = self._first_auto_episode
         self._near: NearMissState | None = None  # the monitor's output of the last step
         self.fault_count = 0
@@ -199,6 +213,7 @@ class WarehouseNavBatch(ActionSpace):
                 self.goal_xy[env] = (plan.goal.x_m, plan.goal.y_m)
                 self.timeout_s[env] = plan.timeout_s
                 self.episode_index[env] = plan.index
+                self.draw_values[env] = [draw[t] for t in DRAW_TERMS]
                 self.noise_std[env] = draw["lidar_noise_std_m"]
                 self.dropout[env] = draw["lidar_dropout_fraction"]
             keys = [p.step_key(seed, "lidar_noise") for p in plans]
@@ -214,6 +229,7 @@ class WarehouseNavBatch(ActionSpace):
         self.events.reset(ids, self.clearance_m[ids])  # a spawn pose in the event zone is no event
         self.scan_stack[ids] = self._normalized_scan(self.ranges_m[ids])[:, None, :]
         _, self.remaining_m[ids] = self._follow(ids)
+        self._write_privileged()
 
     # ----- sensors -----------------------------------------------------------------------------
     def _read_sensors(self, ids: np.ndarray | None = None) -> None:
@@ -297,9 +313,20 @@ class WarehouseNavBatch(ActionSpace):
             return subgoal, remaining
         return subgoal[ids], remaining[ids]
 
+    def _write_privileged(self) -> None:
+        """Recompute the privileged group of every environment (when the config asks for it)."""
+        if self.privileged is None:
+            return
+        for world in self.worlds:
+            rows = world.rows
+            self.privileged[rows] = world.privileged(self.yaw[rows], self.draw_values[rows], self.clearance_m[rows])
+
     def observation(self) -> Observation:
-        """The current observation of every environment (copies)."""
-        return {"scan": self.scan_stack.copy(), "proprio": self.proprio.copy()}
+        """The current observation of every environment (copies); ``privileged`` too when configured."""
+        obs = {"scan": self.scan_stack.copy(), "proprio": self.proprio.copy()}
+        if self.privileged is not None:
+            obs["privileged"] = self.privileged.copy()
+        return obs
 
     # ----- step --------------------------------------------------------------------------------
     def step(self, actions: np.ndarray) -> StepResult:
@@ -326,6 +353,7 @@ class WarehouseNavBatch(ActionSpace):
         scan = self._normalized_scan(self.ranges_m)
         self.scan_stack[:, :-1] = self.scan_stack[:, 1:]
         self.scan_stack[:, -1] = scan
+        self._write_privileged()
         near = self._near = self.monitor.update(self.ranges_m, self.speed, self.yaw_rate)
         prev_remaining = self.remaining_m.copy()
         _, self.remaining_m = self._follow()
@@ -370,13 +398,14 @@ class WarehouseNavBatch(ActionSpace):
         done = np.flatnonzero(terminated | truncated)
         if len(done):
             info["final_obs"] = {"scan": self.scan_stack[done].copy(), "proprio": self.proprio[done].copy()}
+            if self.privileged is not None:
+                info["final_obs"]["privileged"] = self.privileged[done].copy()
             info["done_ids"] = done
             info["episodes"] = self._finish(done, collided, success, timeout, faulted)
             self.fault_count += int(faulted.sum())
             if self.auto_reset:
-                stride = self._auto_episode_stride
-                new = self._next_episode + stride * np.arange(len(done))
-                self._next_episode += stride * len(done)
+                new = self._next_episode + np.arange(len(done))
+                self._next_episode += len(done)
                 self.reset_envs(done, new)
         info["faults_total"] = self.fault_count
         return self.observation(), reward, terminated, truncated, info

@@ -57,6 +57,9 @@ class EnvConfig:
     # there or stood for long (the record says how long).
     standing_speed_mps: float = 0.1
     threads: int = 0  # MuJoCo batch threads (0: all CPUs)
+    # Also the "privileged" observation group (ground truth, warehouse_mj.privileged), for
+    # critics and teachers in training only; off, the batch computes none of it.
+    privileged: bool = False
 
     @classmethod
     def from_dict(cls, values: dict, source: str = "config") -> EnvConfig:
@@ -104,6 +107,8 @@ class EnvConfig:
             if getattr(self, name) is not None:
                 validation.count(getattr(self, name), name, source)
         validation.count(self.threads, "threads", source)
+        if not isinstance(self.privileged, bool):
+            raise UserError(f"{source}: privileged must be true or false, got {self.privileged!r}")
         validation.non_negative(self.standing_speed_mps, "standing_speed_mps", source)
         if self.people_behaviour not in PEOPLE_BEHAVIOURS:
             choices = ", ".join(PEOPLE_BEHAVIOURS)

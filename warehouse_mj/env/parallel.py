@@ -8,10 +8,14 @@ physics does: the Python leaves the critical path instead of adding to it. Actio
 observations travel through shared memory; each step's small info dict through a pipe.
 
 It satisfies the ``NavBatch`` interface (``interface.py``) as WarehouseNavBatch does, so
-evaluation, rendering and training take either. Episode k is the same episode whichever process
-runs it; auto-reset numbers a worker's episodes with the worker count as stride, so they never
-collide. The read side (``state``, ``route_m``, the physics of one environment) asks the workers
-over their pipes: it costs a round trip, and nothing when unused.
+evaluation, rendering and training take either, and it runs the same episodes as one
+WarehouseNavBatch of the same size, step for step: each worker's block spreads the layouts as
+the whole batch would (``env_offset``, ``batch_envs``), and auto-reset is the parent's, which
+numbers the finished environments in the order one batch would (ascending environment id,
+``first_auto_episode`` on) and then asks the workers holding them to reset, so a training run's
+losses do not depend on how many processes stepped it. The read side (``state``, ``route_m``, the
+physics of one environment) asks the workers over their pipes: it costs a round trip, and
+nothing when unused.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from warehouse_mj.errors import UserError
 from warehouse_mj.interface import ActionSpace, NavState, Observation, ObstacleTruth, PeopleAwareness, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
+from warehouse_mj.privileged import PRIVILEGED_DIM
 from warehouse_mj.robot import load_robot_spec
 
 # per-environment arrays in the shared block, in order
@@ -38,6 +43,7 @@ _FIELDS = (
     ("actions", (2,), np.float64),
     ("scan", (SCAN_STACK, None), np.float32),
     ("proprio", (PROPRIO_DIM,), np.float32),
+    ("privileged", (PRIVILEGED_DIM,), np.float32),  # written only when the config asks for it
     ("reward", (), np.float64),
     ("terminated", (), np.bool_),
     ("truncated", (), np.bool_),
@@ -80,20 +86,16 @@ def _worker(
     start: int,
     stop: int,
     num_envs: int,
-    index: int,
-    workers: int,
-    auto_reset: bool,
 ) -> None:
-    """One worker: a single-threaded WarehouseNavBatch over environments [start, stop)."""
+    """One worker: a single-threaded WarehouseNavBatch over environments [start, stop) of ``num_envs``.
+
+    It never resets by itself: the parent numbers the episodes and sends ``reset_envs``.
+    """
     shm = None
     try:
         shm = shared_memory.SharedMemory(name=shm_name)
         env = WarehouseNavBatch(
-            config.replace(threads=1),
-            stop - start,
-            auto_reset=auto_reset,
-            first_auto_episode=num_envs + index,
-            auto_episode_stride=workers,
+            config.replace(threads=1), stop - start, auto_reset=False, env_offset=start, batch_envs=num_envs
         )
         views = _views(shm.buf, _layout(num_envs, env.robot.lidar_beams)[0])
         rows = slice(start, stop)
@@ -101,6 +103,8 @@ def _worker(
         def publish(reward=None, terminated=None, truncated=None) -> None:
             views["scan"][rows] = env.scan_stack
             views["proprio"][rows] = env.proprio
+            if env.privileged is not None:
+                views["privileged"][rows] = env.privileged
             if reward is not None:
                 views["reward"][rows] = reward
                 views["terminated"][rows] = terminated
@@ -117,6 +121,9 @@ def _worker(
                 local_ids, episode_indices = arguments
                 env.reset_envs(local_ids, episode_indices)
                 publish()
+                conn.send(("ok", None))
+            elif command == "warm_route_planners":
+                env.warm_route_planners()
                 conn.send(("ok", None))
             elif command in ("state", "route_m", "physics_model", "physics_state", "people_awareness", "obstacles"):
                 conn.send(("ok", getattr(env, command)(*arguments)))
@@ -140,7 +147,12 @@ class ParallelNavBatch(ActionSpace):
     """WarehouseNavBatch's stepping interface over ``workers`` processes (default: the CPU count)."""
 
     def __init__(
-        self, config: EnvConfig | None = None, num_envs: int = 1, workers: int | None = None, auto_reset: bool = True
+        self,
+        config: EnvConfig | None = None,
+        num_envs: int = 1,
+        workers: int | None = None,
+        auto_reset: bool = True,
+        first_auto_episode: int | None = None,
     ) -> None:
         config = config or EnvConfig()
         config.validate()
@@ -149,6 +161,8 @@ class ParallelNavBatch(ActionSpace):
         self.config = config
         self.num_envs = num_envs
         self.auto_reset = auto_reset
+        self._first_auto_episode = num_envs if first_auto_episode is None else int(first_auto_episode)
+        self._next_episode = self._first_auto_episode
         self.robot = load_robot_spec()
         self.near_miss_config = NearMissConfig.load(config.near_miss)
         self.control_period_s = 1.0 / config.control_hz
@@ -158,6 +172,7 @@ class ParallelNavBatch(ActionSpace):
         layout, size = _layout(num_envs, self.robot.lidar_beams)
         self._shm = shared_memory.SharedMemory(create=True, size=max(size, 1))
         self._views = _views(self._shm.buf, layout)
+        self._groups = ("scan", "proprio", "privileged") if config.privileged else ("scan", "proprio")
         context = mp.get_context("spawn")
         self._conns, self._procs = [], []
         self._closed = False
@@ -173,9 +188,6 @@ class ParallelNavBatch(ActionSpace):
                         int(bounds[w]),
                         int(bounds[w + 1]),
                         num_envs,
-                        w,
-                        workers,
-                        auto_reset,
                     ),
                     daemon=True,
                 )
@@ -189,12 +201,14 @@ class ParallelNavBatch(ActionSpace):
 
     # ----- the NavBatch interface ------------------------------------------------------------
     def observation(self) -> Observation:
-        """The current observation of every environment (copies)."""
-        return {"scan": self._views["scan"].copy(), "proprio": self._views["proprio"].copy()}
+        """The current observation of every environment (copies); ``privileged`` too when configured."""
+        return {group: self._views[group].copy() for group in self._groups}
 
     def reset(self, episode_indices: np.ndarray | None = None) -> Observation:
-        """Start an episode in every environment (by default environment i runs episode i)."""
-        if episode_indices is not None:
+        """Start an episode in every environment (by default episodes 0..N-1, auto-reset numbering anew)."""
+        if episode_indices is None:
+            self._next_episode = self._first_auto_episode
+        else:
             self.reset_envs(np.arange(self.num_envs), episode_indices)
             return self.observation()
         for conn in self._conns:
@@ -269,15 +283,20 @@ class ParallelNavBatch(ActionSpace):
         self._views["actions"][:] = actions
         for conn in self._conns:
             conn.send(("step",))
-        infos = self._gather()
+        info = _merge(self._gather())
         views = self._views
-        return (
-            self.observation(),
-            views["reward"].copy(),
-            views["terminated"].copy(),
-            views["truncated"].copy(),
-            _merge(infos),
-        )
+        reward, terminated, truncated = views["reward"].copy(), views["terminated"].copy(), views["truncated"].copy()
+        if self.auto_reset and "done_ids" in info:
+            done = info["done_ids"]  # ascending: the workers' blocks in order, each ascending
+            self.reset_envs(done, self._next_episode + np.arange(len(done)))
+            self._next_episode += len(done)
+        return self.observation(), reward, terminated, truncated, info
+
+    def warm_route_planners(self) -> None:
+        """Every worker computes its route fields now (``WarehouseNavBatch.warm_route_planners``)."""
+        for conn in self._conns:
+            conn.send(("warm_route_planners",))
+        self._gather()
 
     def close(self) -> None:
         """Stop the workers and free the shared memory."""
@@ -332,5 +351,6 @@ def _merge(infos: list[dict]) -> dict:
     if finished:
         out["episodes"] = [e for i in finished for e in i["episodes"]]
         out["done_ids"] = np.concatenate([i["done_ids"] for i in finished])
-        out["final_obs"] = {k: np.concatenate([i["final_obs"][k] for i in finished]) for k in ("scan", "proprio")}
+        groups = finished[0]["final_obs"]
+        out["final_obs"] = {k: np.concatenate([i["final_obs"][k] for i in finished]) for k in groups}
     return out

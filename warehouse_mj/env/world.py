@@ -34,6 +34,7 @@ from warehouse_mj.obstacles import (
     place_debris,
 )
 from warehouse_mj.planners import RoutePlanner
+from warehouse_mj.privileged import privileged_features
 from warehouse_mj.randomization import PhysicsFields, RandomizationPreset, apply_physics_draws, latency_steps
 from warehouse_mj.rng import BatchRNG
 from warehouse_mj.robot import RobotSpec
@@ -432,6 +433,34 @@ class PhysicsWorld:
             velocity_mps=np.concatenate([people.velocity_xy[local], agvs.velocity_xy[local], np.zeros((placed, 2))]),
             attentive=attentive,
             noticed=noticed,
+        )
+
+    def privileged(self, robot_yaw_rad: np.ndarray, draws: np.ndarray, clearance_m: np.ndarray) -> np.ndarray:
+        """(n, PRIVILEGED_DIM) ground truth of every environment of this world now (``warehouse_mj.privileged``).
+
+        The robot's position and true velocity are the physics' (``qpos``, ``qvel`` of the free
+        joint), the obstacles' their simulations' at the period's end (as ``obstacles``); the
+        yaw, the episode's draws (n, len(DRAW_TERMS)) and the clearance come from the batch.
+        """
+        idx, people, agvs = self.index, self.people, self.agvs
+        root, root_v = idx.root_qpos, idx.root_qvel
+        debris = idx.debris_mocap
+        return privileged_features(
+            robot_xy=self.qpos[:, root : root + 2],
+            robot_yaw_rad=robot_yaw_rad,
+            robot_velocity_xy=self.qvel[:, root_v : root_v + 2],
+            robot_yaw_rate_radps=self.qvel[:, root_v + 5],
+            people_xy=people.xy,
+            people_velocity_xy=people.velocity_xy,
+            people_attentive=people.attentive,
+            people_noticed=people.noticed,
+            agv_xy=agvs.xy,
+            agv_velocity_xy=agvs.velocity_xy,
+            agv_yaw_rad=agvs.yaw_rad,
+            debris_xy=self.mocap_pos[:, debris, :2],
+            debris_present=np.arange(len(debris))[None, :] < self.debris_placed[:, None],
+            draws=draws,
+            clearance_m=clearance_m,
         )
 
     # ----- one environment's physics, for rendering and viewers ----------------------------------
