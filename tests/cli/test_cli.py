@@ -142,6 +142,8 @@ _UNDER_A_FILE = [
     ["render", "--policy", "dwa", "--seed", "0", "--out", "{file}/x.mp4"],
     ["bench", "--json", "{file}/x.json"],
     ["train", "--preset", "near_miss", "--iterations", "1", "--out", "{file}/x"],
+    ["bag", "--policy", "dwa", "--seed", "0", "--out", "{file}/x"],
+    ["replay", "{tmp}/bag", "--policy", "p.onnx", "--out", "{file}/x"],
 ]
 
 

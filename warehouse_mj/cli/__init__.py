@@ -23,6 +23,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "render": ("warehouse_mj.cli.render", "render an evaluation episode to an H.264 MP4 with near-miss overlays"),
     "eval": ("warehouse_mj.cli.eval", "evaluate a policy (dwa, checkpoint, ONNX) on the seeded episode set"),
     "view": ("warehouse_mj.cli.view", "watch an evaluation episode in dm_control's viewer (needs a display)"),
+    "bag": ("warehouse_mj.cli.bag", "write evaluation episodes as ROS 2 bags (MCAP) for Foxglove and rviz"),
+    "replay": ("warehouse_mj.cli.replay", "replay a ROS 2 bag's scans and odometry through an exported policy"),
 }
 
 
