@@ -1,6 +1,8 @@
 """Policies as the evaluation, rendering and benchmark commands see them: sensor readings in, actions out.
 
-``load_policy`` turns a command-line POLICY into one: ``dwa`` (the classical baseline), an
+``load_policy`` turns a command-line POLICY into one: ``dwa`` (the classical baseline),
+``privileged_dwa`` (DWA checked against the ground truth's people and AGVs: an upper bound, not a
+robot's planner; it reads the ``privileged`` observation group, ``reads_privileged``), an
 exported ONNX policy (``.onnx``, run by ``warehouse_mj.deploy`` as on the robot) or a training
 checkpoint (``.pt``). This package never imports the training code: a ``.pt`` file is opened by
 whatever loader an installed package registers under the entry-point group
@@ -28,6 +30,16 @@ LOADER_GROUP = "warehouse_mj.policy_loaders"  # entry points: name = file suffix
 GENERIC_POLICY_STEMS = ("policy", "best", "checkpoint")  # file stems that say nothing: tables use the folder
 
 
+# Planners that read the simulator's ground truth (the "privileged" observation group): an upper
+# bound in the tables, never a robot's policy; the environment must compute the group for them.
+PRIVILEGED_PLANNERS = ("privileged_dwa",)
+
+
+def reads_privileged(spec: str) -> bool:
+    """Whether the POLICY argument names a planner that reads the privileged observation group."""
+    return spec in PRIVILEGED_PLANNERS
+
+
 def policy_display_name(spec: str) -> str:
     """Short name for tables and video titles: dwa, or the file's stem; a generic stem names its folder.
 
@@ -37,6 +49,8 @@ def policy_display_name(spec: str) -> str:
     """
     if spec == "dwa":
         return spec
+    if reads_privileged(spec):
+        return f"{spec} (ground truth)"
     path = Path(spec)
     return path.parent.name if path.stem in GENERIC_POLICY_STEMS and path.parent.name else path.stem
 
@@ -93,9 +107,13 @@ def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: fl
         from warehouse_mj.planners.dwa import DWAPolicy
 
         return DWAPolicy(robot, num_envs, control_period_s)
+    if spec == "privileged_dwa":
+        from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
+
+        return PrivilegedDWAPolicy(robot, num_envs, control_period_s)
     path = Path(spec)
     if path.suffix not in (".pt", ".onnx"):
-        raise UserError(f"policy {spec!r} is neither 'dwa' nor a .pt checkpoint nor an .onnx file")
+        raise UserError(f"policy {spec!r} is neither 'dwa' nor 'privileged_dwa' nor a .pt checkpoint nor an .onnx file")
     if not path.is_file():
         raise UserError(f"no policy file at {path}")
     if path.suffix == ".onnx":

@@ -41,3 +41,16 @@ def test_the_group_agrees_with_the_obstacles_truth_and_the_episode_s_draws(small
         recorded = [env.draws[e][t] for t in DRAW_TERMS]
         np.testing.assert_allclose(row[[FIELD[f"draw_{t}"] for t in DRAW_TERMS]], recorded, rtol=1e-6)
         assert abs(row[FIELD["robot_forward_mps"]] - env.speed[e]) < 0.1  # physics against the wheel encoders
+
+
+def test_computing_the_group_changes_no_episode(small_config):
+    config = small_config.replace(density="high", randomization="sim2real", timeout_base_s=1.0)
+    plain, asked = WarehouseNavBatch(config, 3), WarehouseNavBatch(config.replace(privileged=True), 3)
+    plain.reset(), asked.reset()
+    for k in range(30):
+        actions = np.column_stack([np.full(3, 0.9), 0.5 * np.sin(0.3 * k + np.arange(3))])
+        a, b = plain.step(actions), asked.step(actions)
+        for group in ("scan", "proprio"):
+            np.testing.assert_array_equal(a[0][group], b[0][group])
+        np.testing.assert_array_equal(a[1], b[1])
+        assert [e["episode"] for e in a[4].get("episodes", [])] == [e["episode"] for e in b[4].get("episodes", [])]

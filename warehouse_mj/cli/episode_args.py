@@ -17,7 +17,9 @@ from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR, DENSITY_NAMES, PEOP
 def add_episode_arguments(parser: argparse.ArgumentParser, *, seed_required: bool) -> None:
     """--policy, --seed, --density, --episode, --layout, --randomization, --near-miss and --people."""
     parser.add_argument(
-        "--policy", required=True, help="'dwa', a training checkpoint (.pt) or an exported policy (.onnx)"
+        "--policy",
+        required=True,
+        help="'dwa', 'privileged_dwa' (reads ground truth), a training checkpoint (.pt) or an exported policy (.onnx)",
     )
     seed_help = "evaluation seed: the same episodes as `eval --seed`" + ("" if seed_required else " (default: 0)")
     parser.add_argument("--seed", type=non_negative_int, required=seed_required, default=0, help=seed_help)
@@ -53,6 +55,7 @@ def add_people_option(parser: argparse.ArgumentParser) -> None:
 def episode_base_config(args: argparse.Namespace):
     """The validated environment config the chosen episode runs in (one MuJoCo thread, as eval's workers)."""
     from warehouse_mj.env.config import EnvConfig
+    from warehouse_mj.policies import reads_privileged
 
     base = EnvConfig(
         layout_preset=args.layout,
@@ -60,6 +63,7 @@ def episode_base_config(args: argparse.Namespace):
         near_miss=args.near_miss,
         people_behaviour=args.people,
         threads=1,
+        privileged=reads_privileged(args.policy),
     )
     base.validate(args.command)
     return base

@@ -16,7 +16,10 @@ from warehouse_mj.presets import NEAR_MISS, RANDOMIZATION
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``warehouse-mj eval``."""
     what = parser.add_mutually_exclusive_group(required=True)
-    what.add_argument("--policy", help="dwa, a training checkpoint (.pt) or an exported ONNX policy (.onnx)")
+    what.add_argument(
+        "--policy",
+        help="dwa, privileged_dwa (reads ground truth: an upper bound), a training checkpoint (.pt) or an ONNX policy",
+    )
     what.add_argument("--compare", nargs="+", type=Path, metavar="DIR", help="merge finished evaluation folders")
     parser.add_argument(
         "--out", type=output_dir, required=True, metavar="DIR", help="folder for episodes.jsonl and reports"

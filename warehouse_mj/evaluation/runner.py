@@ -95,7 +95,7 @@ def _round(values: np.ndarray) -> list:
 
 def run_task(task: Task) -> list[dict]:
     """Run one task's episodes (in a worker process) in a fresh batch and return their records."""
-    from warehouse_mj.policies import load_policy
+    from warehouse_mj.policies import load_policy, reads_privileged
 
     spec = task.spec
     first = task.episodes[0]
@@ -105,6 +105,7 @@ def run_task(task: Task) -> list[dict]:
         near_miss=spec.near_miss,
         people_behaviour=spec.people,
         threads=1,
+        privileged=reads_privileged(spec.policy),  # computed only for planners that read it: no episode changes
     )
     config = episode_config(base, first, spec.seed)
     slots = min(spec.envs_per_worker, len(task.episodes))

@@ -1,0 +1,86 @@
+"""The ground-truth planner: DWA's command unless a predicted person or AGV conflicts with it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from warehouse_mj.planners.dwa import DWAPolicy
+from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
+from warehouse_mj.policies import load_policy, policy_display_name, reads_privileged
+from warehouse_mj.privileged import PRIVILEGED_DIM, PRIVILEGED_FIELDS
+from warehouse_mj.robot import load_robot_spec
+
+FIELD = {name: k for k, name in enumerate(PRIVILEGED_FIELDS)}
+
+
+def _obs(n: int = 1, speed_fraction: float = 2 / 3) -> dict[str, np.ndarray]:
+    """Open floor (no return on any beam), driving at 1 m/s, the subgoal 1.75 m straight ahead."""
+    proprio = np.tile([speed_fraction, 0.0, 1.75, 0.0], (n, 1)).astype(np.float32)
+    return {
+        "scan": np.ones((n, 3, 360), dtype=np.float32),
+        "proprio": proprio,
+        "privileged": np.zeros((n, PRIVILEGED_DIM), dtype=np.float32),
+    }
+
+
+def _agv(obs: dict, slot: int, x: float, y: float, vx: float, vy: float) -> None:
+    row = obs["privileged"][0]
+    for name, value in (("x_m", x), ("y_m", y), ("vx_mps", vx), ("vy_mps", vy), ("present", 1.0)):
+        row[FIELD[f"agv{slot}_{name}"]] = value
+
+
+def test_with_nothing_predicted_it_commands_what_dwa_commands():
+    robot = load_robot_spec()
+    planner = PrivilegedDWAPolicy(robot, 1, 0.1)
+    dwa = DWAPolicy(robot, 1, 0.1)
+    obs = _obs()
+    np.testing.assert_array_equal(planner.act(obs), dwa.act(obs))
+    assert not planner.last_conflict[0]
+
+
+def test_an_agv_about_to_cross_ahead_makes_it_brake_where_dwa_drives_on():
+    robot = load_robot_spec()
+    planner = PrivilegedDWAPolicy(robot, 1, 0.1)
+    obs = _obs()
+    dwa_command = DWAPolicy(robot, 1, 0.1).act(obs)
+    _agv(obs, 0, x=2.5, y=-3.0, vx=0.0, vy=1.2)  # reaches the robot's lane in 2.5 s, as the robot does
+    command = planner.act(obs)
+    assert planner.last_conflict[0]
+    assert dwa_command[0, 0] > 1.0 and command[0, 0] < 0.7 * dwa_command[0, 0]
+    # and an AGV driving away from the lane changes nothing
+    obs = _obs()
+    _agv(obs, 0, x=2.5, y=-3.0, vx=0.0, vy=-1.2)
+    np.testing.assert_array_equal(PrivilegedDWAPolicy(robot, 1, 0.1).act(obs), dwa_command)
+
+
+def test_it_refuses_an_observation_without_the_privileged_group():
+    planner = PrivilegedDWAPolicy(load_robot_spec(), 1, 0.1)
+    obs = _obs()
+    del obs["privileged"]
+    with pytest.raises(ValueError, match="privileged"):
+        planner.act(obs)
+
+
+def test_it_is_loaded_by_name_and_marked_as_reading_ground_truth():
+    assert reads_privileged("privileged_dwa") and not reads_privileged("dwa")
+    assert policy_display_name("privileged_dwa") == "privileged_dwa (ground truth)"
+    assert isinstance(load_policy("privileged_dwa", 2, load_robot_spec(), 0.1), PrivilegedDWAPolicy)
+
+
+def test_eval_runs_it_in_environments_that_compute_the_group(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "eval"
+    args = ["eval", "--policy", "privileged_dwa", "--episodes", "2", "--density", "low", "--layout", "small"]
+    result = subprocess.run(
+        [sys.executable, "-m", "warehouse_mj.cli", *args, "--workers", "1", "--no-progress", "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stderr
+    records = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert len(records) == 2 and all(r["outcome"] in ("success", "collision", "timeout") for r in records)
+    assert "privileged_dwa (ground truth)" in (out / "table.md").read_text()

@@ -1,0 +1,181 @@
+"""A planner that reads the simulator's ground truth: DWA, checked against people and AGVs predicted ahead.
+
+Not a robot's planner: it reads the ``privileged`` observation group (``warehouse_mj.privileged``:
+the nearest people and AGVs with their true velocities), which no sensor gives. It is the
+upper bound the method issue measures learned policies against (marked as reading ground truth
+in every table), and the teacher a lidar student can imitate.
+
+Each control step, for every environment at once:
+
+1. DWA (``warehouse_mj.planners.dwa``, the baseline's own settings) proposes its command from the
+   lidar, as it would alone.
+2. Alternatives: the same arc slower (``slow_fractions``), the command turned harder either way
+   (``turn_offsets_radps``, at full and half speed), braking while turning as DWA wanted, and
+   braking straight. The proposal is first, then in that order.
+3. Each is rolled out for ``horizon_s`` with the robot's speed ramping to the command at its
+   acceleration and deceleration limits (RobotSpec, from the MJCF), while every person and AGV
+   of the privileged group moves on at its current velocity. A candidate is in conflict at the
+   first time its footprint circle comes within ``margin_m`` of an obstacle's circle (radii: the
+   robot's half diagonal, a person's ``PeopleConfig.radius_m``, an AGV's half diagonal from
+   ``AGVConfig``). Alternatives must also keep out of DWA's own margin of the lidar's obstacles
+   over DWA's horizon (``DWAPolicy.trajectory_clearance_m``), so that dodging an AGV does not scrape a rack.
+4. The first candidate without a conflict is commanded; if every one conflicts, the one whose
+   conflict comes latest (ties: the larger least gap over the horizon, then the earlier candidate).
+
+This is the planner the method issue's probe described (DWA's command checked against people and
+AGVs predicted 3.5 s ahead, with slower and turning alternatives); its settings are defaults, not
+tuned on the evaluation set.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from warehouse_mj.interface import NavState
+from warehouse_mj.obstacles import AGVConfig, PeopleConfig
+from warehouse_mj.planners.dwa import DWAConfig, DWAPolicy
+from warehouse_mj.privileged import AGV_FEATURES, AGV_SLOTS, PEOPLE_SLOTS, PERSON_FEATURES, PRIVILEGED_FIELDS
+from warehouse_mj.robot import RobotSpec
+
+PRIVILEGED_GROUP = "privileged"
+_FIELD = {name: k for k, name in enumerate(PRIVILEGED_FIELDS)}
+
+
+@dataclass(frozen=True)
+class PrivilegedDWAConfig:
+    """Settings of the ground-truth check around DWA (see the module docstring)."""
+
+    horizon_s: float = 3.5  # how far ahead people and AGVs are predicted at their current velocity
+    step_s: float = 0.1  # time between predicted poses
+    margin_m: float = 0.15  # gap kept between the footprint's circle and an obstacle's
+    slow_fractions: tuple[float, ...] = (0.66, 0.33)  # the proposal's arc at these shares of its speed
+    turn_offsets_radps: tuple[float, ...] = (0.8, -0.8)  # harder turns, at full and half the proposal's speed
+
+    def __post_init__(self) -> None:
+        if not (self.horizon_s > 0 and self.step_s > 0 and self.margin_m >= 0):
+            raise ValueError("PrivilegedDWAConfig: horizon_s and step_s must be positive, margin_m >= 0")
+        if not all(0.0 < f < 1.0 for f in self.slow_fractions):
+            raise ValueError("PrivilegedDWAConfig.slow_fractions must lie in (0, 1)")
+
+
+def _slot_columns(prefix: str, slots: int, features: tuple[str, ...], wanted: tuple[str, ...]) -> np.ndarray:
+    """(slots, len(wanted)) column indices of the privileged vector."""
+    return np.array([[_FIELD[f"{prefix}{k}_{name}"] for name in wanted] for k in range(slots)])
+
+
+_PEOPLE = _slot_columns("person", PEOPLE_SLOTS, PERSON_FEATURES, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
+_AGVS = _slot_columns("agv", AGV_SLOTS, AGV_FEATURES, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
+
+
+class PrivilegedDWAPolicy:
+    """DWA whose commands are checked against the ground truth's people and AGVs (reads ``privileged``)."""
+
+    name = "privileged_dwa"
+    reads_privileged = True
+
+    def __init__(
+        self,
+        robot: RobotSpec,
+        num_envs: int,
+        control_period_s: float,
+        config: PrivilegedDWAConfig | None = None,
+        dwa_config: DWAConfig | None = None,
+        people: PeopleConfig | None = None,
+        agvs: AGVConfig | None = None,
+    ) -> None:
+        self.robot = robot
+        self.num_envs = num_envs
+        self.config = cfg = config or PrivilegedDWAConfig()
+        self.dwa = DWAPolicy(robot, num_envs, control_period_s, dwa_config)
+        half_x, half_y = robot.footprint_half_extents_m
+        self.robot_radius_m = math.hypot(half_x, half_y)
+        people, agvs = people or PeopleConfig(), agvs or AGVConfig()
+        radii = [people.radius_m] * PEOPLE_SLOTS + [0.5 * math.hypot(agvs.length_m, agvs.width_m)] * AGV_SLOTS
+        self.reach_m = self.robot_radius_m + np.array(radii) + cfg.margin_m  # (J,) centre distance of a conflict
+        self.times_s = cfg.step_s * np.arange(1, max(1, round(cfg.horizon_s / cfg.step_s)) + 1)
+        self.last_conflict = np.zeros(num_envs, dtype=bool)  # whether DWA's own proposal was in conflict
+
+    def reset(self, done: np.ndarray) -> None:
+        """Environments whose mask is true start anew (DWA's memory of its last command)."""
+        self.dwa.reset(done)
+
+    # ----- the planner ---------------------------------------------------------------------
+    def candidates(self, proposal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N, C) v and w: the proposal first, then the slower, harder-turning and braking alternatives."""
+        cfg = self.config
+        v_max, w_max = self.robot.max_linear_speed_mps, self.robot.max_angular_speed_radps
+        v0, w0 = proposal[:, :1], proposal[:, 1:]
+        v = [v0] + [f * v0 for f in cfg.slow_fractions]
+        w = [w0] + [f * w0 for f in cfg.slow_fractions]
+        for fraction in (1.0, 0.5):
+            for offset in cfg.turn_offsets_radps:
+                v.append(fraction * v0)
+                w.append(np.clip(w0 + offset, -w_max, w_max))
+        v += [np.zeros_like(v0), np.zeros_like(v0)]
+        w += [w0, np.zeros_like(w0)]
+        v_all, w_all = np.concatenate(v, axis=1), np.concatenate(w, axis=1)
+        # what the wheels allow: |v| + |w| track / 2 <= v_max (the drive's own clip)
+        w_all = np.clip(w_all, -w_max, w_max)
+        v_all = np.minimum(v_all, np.maximum(v_max - np.abs(w_all) * 0.5 * self.robot.track_width_m, 0.0))
+        return v_all, w_all
+
+    def robot_paths(self, v0_mps: np.ndarray, v_mps: np.ndarray, w_radps: np.ndarray) -> np.ndarray:
+        """(T, N, C) complex robot positions in the robot frame: speed ramping from ``v0`` to each command."""
+        dt = self.config.step_s
+        accel, decel = self.robot.max_accel_mps2 * dt, self.robot.max_decel_mps2 * dt
+        speed = np.broadcast_to(v0_mps[:, None], v_mps.shape).astype(float)
+        position = np.zeros(v_mps.shape, dtype=complex)
+        out = np.empty((len(self.times_s), *v_mps.shape), dtype=complex)
+        for k, t in enumerate(self.times_s):
+            speed = speed + np.clip(v_mps - speed, -decel, accel)
+            position = position + speed * dt * np.exp(1j * w_radps * (t - 0.5 * dt))
+            out[k] = position
+        return out
+
+    def conflicts(self, privileged: np.ndarray, paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N, C) time of the first conflict (inf: none) and the least gap (m) over the horizon."""
+        obstacles = np.concatenate([privileged[:, _PEOPLE], privileged[:, _AGVS]], axis=1)  # (N, J, 5)
+        start = obstacles[..., 0] + 1j * obstacles[..., 1]
+        velocity = obstacles[..., 2] + 1j * obstacles[..., 3]
+        present = obstacles[..., 4] > 0.5
+        future = start[None] + velocity[None] * self.times_s[:, None, None]  # (T, N, J)
+        distance = np.abs(paths[..., None] - future[:, :, None, :])  # (T, N, C, J)
+        gap = np.where(present[None, :, None, :], distance - self.reach_m, np.inf).min(axis=3)  # (T, N, C)
+        hit = gap < 0.0
+        first = np.where(hit.any(axis=0), self.times_s[np.argmax(hit, axis=0)], np.inf)
+        return first, gap.min(axis=0)
+
+    def act(self, obs: dict[str, np.ndarray], state: NavState | None = None) -> np.ndarray:
+        """(N, 2) commands from the lidar, odometry, subgoal and the privileged group."""
+        if PRIVILEGED_GROUP not in obs:
+            raise ValueError("privileged_dwa reads the 'privileged' observation group: build the env with privileged")
+        proposal = self.dwa.act(obs, state)
+        proprio = np.asarray(obs["proprio"], dtype=np.float64)
+        v0, _ = self.dwa.plausible_odometry(proprio[:, 0] * self.dwa.v_max_mps, proprio[:, 1] * self.dwa.w_max_radps)
+        v, w = self.candidates(proposal)
+        first, least_gap = self.conflicts(
+            np.asarray(obs[PRIVILEGED_GROUP], dtype=np.float64), self.robot_paths(v0, v, w)
+        )
+        # alternatives keep out of DWA's own margin of the lidar's obstacles (the proposal passed DWA itself)
+        clearance = self.dwa.trajectory_clearance_m(np.asarray(obs["scan"])[:, -1], v, w).min(axis=0)
+        static_ok = clearance >= self.dwa.margin_m(v, w)
+        static_ok[:, 0] = True
+        static_ok[:, -1] = True  # braking straight is always allowed
+        n = self.num_envs
+        safe = np.isinf(first) & static_ok
+        order = np.argmax(safe, axis=1)  # the first safe candidate
+        latest = np.where(static_ok, np.where(np.isinf(first), 1e9, first) * 1e3 + np.clip(least_gap, -10, 10), -np.inf)
+        fallback = np.argmax(latest, axis=1)
+        pick = np.where(safe.any(axis=1), order, fallback)
+        rows = np.arange(n)
+        command = np.column_stack([v[rows, pick], w[rows, pick]])
+        self.last_conflict = ~safe[:, 0]
+        # DWA's next window and smoothness start from what was commanded, not from what it proposed
+        self.dwa.prev_command[:] = command
+        return command
+
+
+__all__ = ["PrivilegedDWAConfig", "PrivilegedDWAPolicy"]
