@@ -10,8 +10,10 @@ Each control step, for every environment at once:
 1. DWA (``warehouse_mj.planners.dwa``, the baseline's own settings) proposes its command from the
    lidar, as it would alone.
 2. Alternatives: the same arc slower (``slow_fractions``), the command turned harder either way
-   (``turn_offsets_radps``, at full and half speed), braking while turning as DWA wanted, and
-   braking straight. The proposal is first, then in that order.
+   (``turn_offsets_radps``, at full and half speed), braking while turning as DWA wanted, braking
+   straight, and escapes at fixed speeds and turn rates (``escape_speeds_mps`` x
+   ``escape_turns_radps``) for a robot standing where a person or AGV will walk or drive into it
+   (it cannot reverse). The proposal is first, then in that order.
 3. Each is rolled out for ``horizon_s`` with the robot's speed ramping to the command at its
    acceleration and deceleration limits (RobotSpec, from the MJCF), while every person and AGV
    of the privileged group moves on at its current velocity. A candidate is in conflict at the
@@ -53,6 +55,8 @@ class PrivilegedDWAConfig:
     margin_m: float = 0.15  # gap kept between the footprint's circle and an obstacle's
     slow_fractions: tuple[float, ...] = (0.66, 0.33)  # the proposal's arc at these shares of its speed
     turn_offsets_radps: tuple[float, ...] = (0.8, -0.8)  # harder turns, at full and half the proposal's speed
+    escape_speeds_mps: tuple[float, ...] = (0.5, 1.0)  # escapes, tried after braking: these speeds ...
+    escape_turns_radps: tuple[float, ...] = (0.0, 1.0, -1.0)  # ... at these turn rates
 
     def __post_init__(self) -> None:
         if not (self.horizon_s > 0 and self.step_s > 0 and self.margin_m >= 0):
@@ -97,6 +101,8 @@ class PrivilegedDWAPolicy:
         self.reach_m = self.robot_radius_m + np.array(radii) + cfg.margin_m  # (J,) centre distance of a conflict
         self.times_s = cfg.step_s * np.arange(1, max(1, round(cfg.horizon_s / cfg.step_s)) + 1)
         self.last_conflict = np.zeros(num_envs, dtype=bool)  # whether DWA's own proposal was in conflict
+        # candidates: proposal, slower arcs, harder turns at two speeds, brake turning, brake straight, escapes
+        self.brake_index = 1 + len(cfg.slow_fractions) + 2 * len(cfg.turn_offsets_radps) + 1
 
     def reset(self, done: np.ndarray) -> None:
         """Environments whose mask is true start anew (DWA's memory of its last command)."""
@@ -116,6 +122,10 @@ class PrivilegedDWAPolicy:
                 w.append(np.clip(w0 + offset, -w_max, w_max))
         v += [np.zeros_like(v0), np.zeros_like(v0)]
         w += [w0, np.zeros_like(w0)]
+        for speed in cfg.escape_speeds_mps:
+            for turn in cfg.escape_turns_radps:
+                v.append(np.full_like(v0, speed))
+                w.append(np.full_like(w0, turn))
         v_all, w_all = np.concatenate(v, axis=1), np.concatenate(w, axis=1)
         # what the wheels allow: |v| + |w| track / 2 <= v_max (the drive's own clip)
         w_all = np.clip(w_all, -w_max, w_max)
@@ -163,7 +173,7 @@ class PrivilegedDWAPolicy:
         clearance = self.dwa.trajectory_clearance_m(np.asarray(obs["scan"])[:, -1], v, w).min(axis=0)
         static_ok = clearance >= self.dwa.margin_m(v, w)
         static_ok[:, 0] = True
-        static_ok[:, -1] = True  # braking straight is always allowed
+        static_ok[:, self.brake_index] = True  # braking straight is always allowed
         n = self.num_envs
         safe = np.isinf(first) & static_ok
         order = np.argmax(safe, axis=1)  # the first safe candidate
