@@ -109,7 +109,7 @@ class Trainer:
             self.episodes_started = int(loaded.get("trainer_state", {}).get("episodes_started", 0))
         config = run_settings.env_config(settings)
         num_envs = settings["envs"]
-        # one process by default: on two cores it is faster than worker processes (bench --train
+        # one process by default: on two cores worker processes gain nothing (bench --train
         # --processes); a resumed run continues the episode sequence instead of replaying its first episodes
         first = self.episodes_started
         if processes > 1:
