@@ -40,6 +40,7 @@ DRAW_TERMS = (
     "motor_strength_scale",
 )
 CLEARANCE_CAP_M = 5.0
+PRIVILEGED_GROUP = "privileged"  # the observation group's name, wherever it is produced or read
 PERSON_FEATURES = ("x_m", "y_m", "vx_mps", "vy_mps", "attentive", "noticed", "present")
 AGV_FEATURES = ("x_m", "y_m", "vx_mps", "vy_mps", "heading_cos", "heading_sin", "present")
 DEBRIS_FEATURES = ("x_m", "y_m", "present")
@@ -132,24 +133,23 @@ def privileged_features(
     """
     n = len(robot_xy)
     yaw = robot_yaw_rad
+
+    def relative(xy: np.ndarray) -> np.ndarray:
+        return to_robot_frame(xy - robot_xy[:, None, :], yaw)
+
+    people_rel, agv_rel, debris_rel = relative(people_xy), relative(agv_xy), relative(debris_xy)
+    agv_heading = agv_yaw_rad - yaw[:, None]
+    kinds = (  # (relative positions, present, slots, the features after the position)
+        (people_rel, np.ones(people_xy.shape[:2], dtype=bool), PEOPLE_SLOTS,
+         [to_robot_frame(people_velocity_xy, yaw), people_attentive.astype(float), people_noticed.astype(float)]),
+        (agv_rel, np.ones(agv_xy.shape[:2], dtype=bool), AGV_SLOTS,
+         [to_robot_frame(agv_velocity_xy, yaw), np.cos(agv_heading), np.sin(agv_heading)]),
+        (debris_rel, debris_present, DEBRIS_SLOTS, []),
+    )  # fmt: skip
     blocks = []
-    for xy, velocity, extra, present, slots in (
-        (people_xy, people_velocity_xy, [people_attentive, people_noticed], None, PEOPLE_SLOTS),
-        (agv_xy, agv_velocity_xy, None, None, AGV_SLOTS),
-        (debris_xy, None, [], debris_present, DEBRIS_SLOTS),
-    ):
-        rel = to_robot_frame(xy - robot_xy[:, None, :], yaw)
-        here = np.ones(xy.shape[:2], dtype=bool) if present is None else present
-        order, filled = nearest_slots(rel, here, slots)
-        features = [rel]
-        if velocity is not None:
-            features.append(to_robot_frame(velocity, yaw))
-        if extra is None:  # AGVs: their heading in the robot frame
-            relative_heading = agv_yaw_rad - yaw[:, None]
-            features += [np.cos(relative_heading), np.sin(relative_heading)]
-        else:
-            features += [e.astype(np.float64) for e in extra]
-        blocks.append(_slot_block(features, order, filled))
+    for rel, present, slots, extra in kinds:
+        order, filled = nearest_slots(rel, present, slots)
+        blocks.append(_slot_block([rel, *extra], order, filled))
     body_velocity = to_robot_frame(robot_velocity_xy[:, None, :], yaw)[:, 0]
     blocks += [body_velocity, robot_yaw_rate_radps[:, None], draws, np.minimum(clearance_m, CLEARANCE_CAP_M)[:, None]]
     out = np.concatenate(blocks, axis=1).astype(np.float32)
@@ -165,6 +165,7 @@ __all__ = [
     "PEOPLE_SLOTS",
     "PRIVILEGED_DIM",
     "PRIVILEGED_FIELDS",
+    "PRIVILEGED_GROUP",
     "nearest_slots",
     "privileged_features",
     "to_robot_frame",

@@ -30,6 +30,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from warehouse_mj.errors import UserError
+from warehouse_mj.privileged import PRIVILEGED_GROUP
 
 TOP_LEVEL_KEYS = (
     "algorithm",
@@ -49,7 +50,6 @@ TOP_LEVEL_KEYS = (
 )
 # The groups a deployed policy reads, and the ground truth a critic may read besides
 POLICY_GROUPS = ("scan", "proprio")
-PRIVILEGED_GROUP = "privileged"
 DEFAULT_OBS_GROUPS = {"actor": list(POLICY_GROUPS), "critic": list(POLICY_GROUPS)}
 # Settings that may change between a run and its resumption: how long it runs (PPO's iterations,
 # the DDPG baseline's minutes) and how often the DDPG baseline saves; a key a run does not have

@@ -40,7 +40,7 @@ from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonito
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK, normalize_scan, write_proprio
 from warehouse_mj.obstacles import obstacle_counts
 from warehouse_mj.planners import RouteFollower
-from warehouse_mj.privileged import DRAW_TERMS, PRIVILEGED_DIM
+from warehouse_mj.privileged import DRAW_TERMS, PRIVILEGED_DIM, PRIVILEGED_GROUP
 from warehouse_mj.randomization import RandomizationPreset, corrupt_scan
 from warehouse_mj.rng import BatchRNG
 from warehouse_mj.robot import DiffDrive, load_robot_spec
@@ -229,7 +229,7 @@ class WarehouseNavBatch(ActionSpace):
         self.events.reset(ids, self.clearance_m[ids])  # a spawn pose in the event zone is no event
         self.scan_stack[ids] = self._normalized_scan(self.ranges_m[ids])[:, None, :]
         _, self.remaining_m[ids] = self._follow(ids)
-        self._write_privileged()
+        self._write_privileged(np.unique(self.world_of_env[ids]))
 
     # ----- sensors -----------------------------------------------------------------------------
     def _read_sensors(self, ids: np.ndarray | None = None) -> None:
@@ -313,11 +313,16 @@ class WarehouseNavBatch(ActionSpace):
             return subgoal, remaining
         return subgoal[ids], remaining[ids]
 
-    def _write_privileged(self) -> None:
-        """Recompute the privileged group of every environment (when the config asks for it)."""
+    def _write_privileged(self, worlds: np.ndarray | None = None) -> None:
+        """Recompute the privileged group of the given worlds' environments (all by default), if configured.
+
+        A reset changes only the worlds that hold a reset environment; the others keep what the
+        step wrote.
+        """
         if self.privileged is None:
             return
-        for world in self.worlds:
+        for w in range(len(self.worlds)) if worlds is None else worlds:
+            world = self.worlds[w]
             rows = world.rows
             self.privileged[rows] = world.privileged(self.yaw[rows], self.draw_values[rows], self.clearance_m[rows])
 
@@ -325,7 +330,7 @@ class WarehouseNavBatch(ActionSpace):
         """The current observation of every environment (copies); ``privileged`` too when configured."""
         obs = {"scan": self.scan_stack.copy(), "proprio": self.proprio.copy()}
         if self.privileged is not None:
-            obs["privileged"] = self.privileged.copy()
+            obs[PRIVILEGED_GROUP] = self.privileged.copy()
         return obs
 
     # ----- step --------------------------------------------------------------------------------
@@ -399,7 +404,7 @@ class WarehouseNavBatch(ActionSpace):
         if len(done):
             info["final_obs"] = {"scan": self.scan_stack[done].copy(), "proprio": self.proprio[done].copy()}
             if self.privileged is not None:
-                info["final_obs"]["privileged"] = self.privileged[done].copy()
+                info["final_obs"][PRIVILEGED_GROUP] = self.privileged[done].copy()
             info["done_ids"] = done
             info["episodes"] = self._finish(done, collided, success, timeout, faulted)
             self.fault_count += int(faulted.sum())

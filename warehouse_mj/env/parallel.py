@@ -35,7 +35,7 @@ from warehouse_mj.errors import UserError
 from warehouse_mj.interface import ActionSpace, NavState, Observation, ObstacleTruth, PeopleAwareness, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissState
 from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
-from warehouse_mj.privileged import PRIVILEGED_DIM
+from warehouse_mj.privileged import PRIVILEGED_DIM, PRIVILEGED_GROUP
 from warehouse_mj.robot import load_robot_spec
 
 # per-environment arrays in the shared block, in order
@@ -43,7 +43,7 @@ _FIELDS = (
     ("actions", (2,), np.float64),
     ("scan", (SCAN_STACK, None), np.float32),
     ("proprio", (PROPRIO_DIM,), np.float32),
-    ("privileged", (PRIVILEGED_DIM,), np.float32),  # written only when the config asks for it
+    (PRIVILEGED_GROUP, (PRIVILEGED_DIM,), np.float32),  # written only when the config asks for it
     ("reward", (), np.float64),
     ("terminated", (), np.bool_),
     ("truncated", (), np.bool_),
@@ -104,7 +104,7 @@ def _worker(
             views["scan"][rows] = env.scan_stack
             views["proprio"][rows] = env.proprio
             if env.privileged is not None:
-                views["privileged"][rows] = env.privileged
+                views[PRIVILEGED_GROUP][rows] = env.privileged
             if reward is not None:
                 views["reward"][rows] = reward
                 views["terminated"][rows] = terminated
@@ -172,7 +172,7 @@ class ParallelNavBatch(ActionSpace):
         layout, size = _layout(num_envs, self.robot.lidar_beams)
         self._shm = shared_memory.SharedMemory(create=True, size=max(size, 1))
         self._views = _views(self._shm.buf, layout)
-        self._groups = ("scan", "proprio", "privileged") if config.privileged else ("scan", "proprio")
+        self._groups = ("scan", "proprio", PRIVILEGED_GROUP) if config.privileged else ("scan", "proprio")
         context = mp.get_context("spawn")
         self._conns, self._procs = [], []
         self._closed = False

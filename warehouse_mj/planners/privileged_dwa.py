@@ -39,10 +39,9 @@ import numpy as np
 from warehouse_mj.interface import NavState
 from warehouse_mj.obstacles import AGVConfig, PeopleConfig
 from warehouse_mj.planners.dwa import DWAConfig, DWAPolicy
-from warehouse_mj.privileged import AGV_FEATURES, AGV_SLOTS, PEOPLE_SLOTS, PERSON_FEATURES, PRIVILEGED_FIELDS
+from warehouse_mj.privileged import AGV_SLOTS, PEOPLE_SLOTS, PRIVILEGED_FIELDS, PRIVILEGED_GROUP
 from warehouse_mj.robot import RobotSpec
 
-PRIVILEGED_GROUP = "privileged"
 _FIELD = {name: k for k, name in enumerate(PRIVILEGED_FIELDS)}
 
 
@@ -65,13 +64,13 @@ class PrivilegedDWAConfig:
             raise ValueError("PrivilegedDWAConfig.slow_fractions must lie in (0, 1)")
 
 
-def _slot_columns(prefix: str, slots: int, features: tuple[str, ...], wanted: tuple[str, ...]) -> np.ndarray:
+def _slot_columns(prefix: str, slots: int, wanted: tuple[str, ...]) -> np.ndarray:
     """(slots, len(wanted)) column indices of the privileged vector."""
     return np.array([[_FIELD[f"{prefix}{k}_{name}"] for name in wanted] for k in range(slots)])
 
 
-_PEOPLE = _slot_columns("person", PEOPLE_SLOTS, PERSON_FEATURES, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
-_AGVS = _slot_columns("agv", AGV_SLOTS, AGV_FEATURES, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
+_PEOPLE = _slot_columns("person", PEOPLE_SLOTS, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
+_AGVS = _slot_columns("agv", AGV_SLOTS, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
 
 
 class PrivilegedDWAPolicy:
