@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sys
 import tempfile
 from collections.abc import Callable, Iterator
@@ -46,6 +47,27 @@ def open_atomic(path: Path) -> Iterator[BinaryIO]:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+@contextmanager
+def staged_folder(out: Path) -> Iterator[Path]:
+    """A path to build the new folder ``out`` at, beside it; renamed to ``out`` when the block ends without error.
+
+    The caller creates the folder at the yielded path and fills it; an interrupted or failed
+    block leaves nothing at ``out`` and no staging behind. An empty folder already at ``out``
+    is replaced; the caller refuses any other.
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        target = staging / out.name
+        yield target
+        if out.is_dir():
+            out.rmdir()
+        os.replace(target, out)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 def write_bytes_atomic(path: Path, data: bytes) -> None:

@@ -31,9 +31,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -267,34 +264,33 @@ def _plot(path: Path, times: np.ndarray, policy: np.ndarray, recorded: np.ndarra
 
 def _write_outputs(out: Path, times: np.ndarray, policy: np.ndarray, recorded: np.ndarray) -> None:
     """commands.csv, commands.png and bag/ in a staging folder, renamed to ``out`` when complete."""
+    from warehouse_mj.fileio import staged_folder
+
+    try:
+        with staged_folder(out) as staging:
+            _write_into(staging, times, policy, recorded)
+    except OSError as exc:
+        raise UserError(f"cannot write {out}: {exc.strerror or exc}") from None
+
+
+def _write_into(staging: Path, times: np.ndarray, policy: np.ndarray, recorded: np.ndarray) -> None:
+    """Fill the new folder ``staging``: commands.csv, commands.png and bag/."""
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     from warehouse_mj.bags import messages as msg
     from warehouse_mj.bags.writer import BAG_VERSION
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        (staging / "commands.csv").write_text(_csv_text(times, policy, recorded))
-        _plot(staging / "commands.png", times, policy, recorded)
-        with Writer(staging / "bag", version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP) as writer:
-            conns = {
-                t: writer.add_connection(t, msg.TWIST, typestore=msg.TYPESTORE) for t in ("/cmd_vel", "/cmd_vel_policy")
-            }
-            for t, command, answer in zip(times, policy, recorded, strict=True):
-                stamp_ns = round(t * 1e9)
-                writer.write(
-                    conns["/cmd_vel_policy"], stamp_ns, msg.TYPESTORE.serialize_cdr(msg.twist(*command), msg.TWIST)
-                )
-                if not math.isnan(answer[0]):
-                    writer.write(
-                        conns["/cmd_vel"], stamp_ns, msg.TYPESTORE.serialize_cdr(msg.twist(*answer), msg.TWIST)
-                    )
-        staging.chmod(0o755)  # mkdtemp's folder is private; the result is an ordinary folder
-        if out.exists():
-            out.rmdir()  # empty, checked above
-        os.replace(staging, out)
-    except OSError as exc:
-        raise UserError(f"cannot write {out}: {exc.strerror or exc}") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir()
+    (staging / "commands.csv").write_text(_csv_text(times, policy, recorded))
+    _plot(staging / "commands.png", times, policy, recorded)
+    with Writer(staging / "bag", version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP) as writer:
+        conns = {
+            t: writer.add_connection(t, msg.TWIST, typestore=msg.TYPESTORE) for t in ("/cmd_vel", "/cmd_vel_policy")
+        }
+        for t, command, answer in zip(times, policy, recorded, strict=True):
+            stamp_ns = round(t * 1e9)
+            writer.write(
+                conns["/cmd_vel_policy"], stamp_ns, msg.TYPESTORE.serialize_cdr(msg.twist(*command), msg.TWIST)
+            )
+            if not math.isnan(answer[0]):
+                writer.write(conns["/cmd_vel"], stamp_ns, msg.TYPESTORE.serialize_cdr(msg.twist(*answer), msg.TWIST))

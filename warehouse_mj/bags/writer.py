@@ -27,9 +27,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +34,7 @@ import numpy as np
 from warehouse_mj.bags import messages as msg
 from warehouse_mj.bags.episode_log import EpisodeLog
 from warehouse_mj.errors import UserError
+from warehouse_mj.fileio import staged_folder
 from warehouse_mj.robot import RobotSpec
 
 ODOM_FRAME, BASE_FRAME, LASER_FRAME = "odom", "base_link", "laser"
@@ -117,10 +115,11 @@ def write_episode_bag(log: EpisodeLog, out: Path, robot: RobotSpec) -> Path:
     out = Path(out)
     if out.exists():
         raise UserError(f"{out} already exists: a bag is a new folder")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
-        with Writer(staging / out.name, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP) as writer:
+        with (
+            staged_folder(out) as target,
+            Writer(target, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP) as writer,
+        ):
             conns = {
                 topic: writer.add_connection(topic, kind, typestore=msg.TYPESTORE) for topic, kind in TOPICS.items()
             }
@@ -158,9 +157,6 @@ def write_episode_bag(log: EpisodeLog, out: Path, robot: RobotSpec) -> Path:
                     write("/cmd_vel", t, msg.twist(*log.commands[k]))
                 for event in _events(log, k, t):
                     write(EVENTS_TOPIC, t, msg.string(json.dumps(event, sort_keys=True)))
-        os.replace(staging / out.name, out)
     except OSError as exc:
         raise UserError(f"cannot write the bag {out}: {exc.strerror or exc}") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
     return next(out.glob("*.mcap"))
