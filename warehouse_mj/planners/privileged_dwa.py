@@ -161,9 +161,10 @@ class PrivilegedDWAPolicy:
         """(N, 2) commands from the lidar, odometry, subgoal and the privileged group."""
         if PRIVILEGED_GROUP not in obs:
             raise ValueError("privileged_dwa reads the 'privileged' observation group: build the env with privileged")
-        proposal = self.dwa.act(obs, state)
         proprio = np.asarray(obs["proprio"], dtype=np.float64)
+        # the odometry as DWA reads it, against the previous command (before DWA's act replaces it)
         v0, _ = self.dwa.plausible_odometry(proprio[:, 0] * self.dwa.v_max_mps, proprio[:, 1] * self.dwa.w_max_radps)
+        proposal = self.dwa.act(obs, state)
         v, w = self.candidates(proposal)
         first, least_gap = self.conflicts(
             np.asarray(obs[PRIVILEGED_GROUP], dtype=np.float64), self.robot_paths(v0, v, w)
