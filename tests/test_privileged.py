@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from warehouse_mj.privileged import (
+    AGV_AHEAD_S,
     AGV_SLOTS,
     DEBRIS_SLOTS,
     DRAW_TERMS,
@@ -48,6 +49,7 @@ def _features(**changes):
         agv_xy=np.zeros((n, 0, 2)),
         agv_velocity_xy=np.zeros((n, 0, 2)),
         agv_yaw_rad=np.zeros((n, 0)),
+        agv_ahead_xy=np.zeros((n, 0, len(AGV_AHEAD_S), 2)),
         debris_xy=np.array([[[0.0, 0.0], [10.0, 3.0]]]),
         debris_present=np.array([[False, True]]),
         draws=np.arange(len(DRAW_TERMS), dtype=float)[None, :],
@@ -58,7 +60,9 @@ def _features(**changes):
 
 
 def test_the_vector_has_the_named_layout_and_its_values_mean_what_the_names_say():
-    assert PRIVILEGED_DIM == len(PRIVILEGED_FIELDS) == 7 * PEOPLE_SLOTS + 7 * AGV_SLOTS + 3 * DEBRIS_SLOTS + 3 + 7
+    agv_features = 7 + 2 * len(AGV_AHEAD_S)
+    slot_dims = 7 * PEOPLE_SLOTS + agv_features * AGV_SLOTS + 3 * DEBRIS_SLOTS
+    assert PRIVILEGED_DIM == len(PRIVILEGED_FIELDS) == slot_dims + 3 + len(DRAW_TERMS) + 1
     f = _features()
     # the nearest person first: 1 m ahead, 1 m to the left, walking backwards towards the robot
     assert (f["person0_x_m"], f["person0_y_m"], f["person0_vx_mps"], f["person0_present"]) == (1.0, 1.0, -1.0, 1.0)
@@ -78,7 +82,11 @@ def test_an_agv_s_heading_is_given_in_the_robot_frame():
         agv_xy=np.array([[[10.0, 4.0]]]),
         agv_velocity_xy=np.array([[[1.0, 0.0]]]),
         agv_yaw_rad=np.array([[0.0]]),  # driving along world +x: to the robot's right
+        agv_ahead_xy=np.array([[[[11.0, 4.0], [11.5, 4.5], [11.5, 5.5]]]]),  # then turning left (world +y)
     )
     assert (f["agv0_x_m"], f["agv0_y_m"]) == pytest.approx((4.0, 0.0))
     assert (f["agv0_vx_mps"], f["agv0_vy_mps"]) == pytest.approx((0.0, -1.0))
     assert (f["agv0_heading_cos"], f["agv0_heading_sin"]) == pytest.approx((0.0, -1.0))
+    # its way ahead, robot frame: world +x is the robot's -y, world +y its +x
+    assert (f["agv0_ahead1s_x_m"], f["agv0_ahead1s_y_m"]) == pytest.approx((4.0, -1.0))
+    assert (f["agv0_ahead3s_x_m"], f["agv0_ahead3s_y_m"]) == pytest.approx((5.5, -1.5))

@@ -12,7 +12,8 @@ the left; metres, m/s, rad/s), made of named blocks (``PRIVILEGED_FIELDS``, in o
 - the ``PEOPLE_SLOTS`` nearest people, nearest first: position, velocity, attentive, noticed,
   present (an empty slot is all zeros);
 - the ``AGV_SLOTS`` nearest AGVs: position, velocity, the unit vector of their heading (the track's
-  direction of travel), present;
+  direction of travel), where the track takes them ``AGV_AHEAD_S`` seconds ahead (driving on at
+  their cruise speed, round the track's corners: ``AGVSim.track_ahead_xy``), present;
 - the ``DEBRIS_SLOTS`` nearest placed debris: position, present;
 - the robot's true chassis velocity: forward, lateral (m/s) and yaw rate (rad/s), from the
   physics, not the wheel encoders;
@@ -39,10 +40,20 @@ DRAW_TERMS = (
     "payload_kg",
     "motor_strength_scale",
 )
+AGV_AHEAD_S = (1.0, 2.0, 3.0)  # prediction times of the AGVs' positions along their tracks (s)
 CLEARANCE_CAP_M = 5.0
 PRIVILEGED_GROUP = "privileged"  # the observation group's name, wherever it is produced or read
 PERSON_FEATURES = ("x_m", "y_m", "vx_mps", "vy_mps", "attentive", "noticed", "present")
-AGV_FEATURES = ("x_m", "y_m", "vx_mps", "vy_mps", "heading_cos", "heading_sin", "present")
+AGV_FEATURES = (
+    "x_m",
+    "y_m",
+    "vx_mps",
+    "vy_mps",
+    "heading_cos",
+    "heading_sin",
+    *(f"ahead{t:g}s_{axis}_m" for t in AGV_AHEAD_S for axis in ("x", "y")),
+    "present",
+)
 DEBRIS_FEATURES = ("x_m", "y_m", "present")
 ROBOT_FEATURES = ("forward_mps", "lateral_mps", "yaw_rate_radps")
 
@@ -120,6 +131,7 @@ def privileged_features(
     agv_xy: np.ndarray,
     agv_velocity_xy: np.ndarray,
     agv_yaw_rad: np.ndarray,
+    agv_ahead_xy: np.ndarray,
     debris_xy: np.ndarray,
     debris_present: np.ndarray,
     draws: np.ndarray,
@@ -127,7 +139,8 @@ def privileged_features(
 ) -> np.ndarray:
     """(n, PRIVILEGED_DIM) float32 for n environments (see the module docstring for the layout).
 
-    People arrays are (n, P[, 2]), AGV arrays (n, A[, 2]), debris (n, D, 2) with ``debris_present``
+    People arrays are (n, P[, 2]), AGV arrays (n, A[, 2]) and ``agv_ahead_xy`` (n, A,
+    len(AGV_AHEAD_S), 2) in the world frame, debris (n, D, 2) with ``debris_present``
     (n, D); the robot's pose and true velocity (world frame, m/s) and yaw rate are (n[, 2]);
     ``draws`` is (n, len(DRAW_TERMS)); ``clearance_m`` (n,).
     """
@@ -139,11 +152,13 @@ def privileged_features(
 
     people_rel, agv_rel, debris_rel = relative(people_xy), relative(agv_xy), relative(debris_xy)
     agv_heading = agv_yaw_rad - yaw[:, None]
+    agvs = agv_xy.shape[1]
+    agv_ahead = relative(agv_ahead_xy.reshape(n, agvs * len(AGV_AHEAD_S), 2)).reshape(n, agvs, 2 * len(AGV_AHEAD_S))
     kinds = (  # (relative positions, present, slots, the features after the position)
         (people_rel, np.ones(people_xy.shape[:2], dtype=bool), PEOPLE_SLOTS,
          [to_robot_frame(people_velocity_xy, yaw), people_attentive.astype(float), people_noticed.astype(float)]),
         (agv_rel, np.ones(agv_xy.shape[:2], dtype=bool), AGV_SLOTS,
-         [to_robot_frame(agv_velocity_xy, yaw), np.cos(agv_heading), np.sin(agv_heading)]),
+         [to_robot_frame(agv_velocity_xy, yaw), np.cos(agv_heading), np.sin(agv_heading), agv_ahead]),
         (debris_rel, debris_present, DEBRIS_SLOTS, []),
     )  # fmt: skip
     blocks = []
@@ -158,6 +173,7 @@ def privileged_features(
 
 
 __all__ = [
+    "AGV_AHEAD_S",
     "AGV_SLOTS",
     "CLEARANCE_CAP_M",
     "DEBRIS_SLOTS",

@@ -173,6 +173,26 @@ def test_a_lone_agv_laps_in_length_over_speed(layouts):
     assert np.all(laps > 1.0)
 
 
+def test_track_ahead_is_where_a_lone_agv_drives_round_its_corners(layouts):
+    """With nothing ahead, the prediction is the simulation: from rest, and from cruise."""
+    sim = _sim(layouts[("medium", 1)], (1, 0), num_envs=3)
+    for warmup_steps in (0, 40):
+        for _ in range(warmup_steps):
+            sim.step()
+        times_s = np.array([0.5, 2.0, 6.0, 15.0])
+        predicted = sim.track_ahead_xy(times_s)
+        assert predicted.shape == (3, 1, 4, 2)
+        actual = []
+        for step in range(1, round(times_s[-1] / sim.dt_s) + 1):
+            sim.step()
+            if np.any(np.isclose(step * sim.dt_s, times_s)):
+                actual.append(sim.xy[:, 0].copy())
+        # within the step's discretisation, while a straight-line guess leaves the track at its corners
+        np.testing.assert_allclose(predicted[:, 0], np.stack(actual, axis=1), atol=0.1)
+    turned = (np.ptp(predicted[:, 0, :, 0], axis=1) > 1.0) & (np.ptp(predicted[:, 0, :, 1], axis=1) > 1.0)
+    assert turned.any()  # an AGV's predicted way spans both axes: it went round a corner
+
+
 def test_reset_respects_keepout_spacing_and_zones(layouts):
     layout = layouts[("small", 0)]
     cfg = AGVConfig()

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from warehouse_mj.planners.dwa import DWAPolicy
-from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
+from warehouse_mj.planners.privileged_dwa import PrivilegedDWAConfig, PrivilegedDWAPolicy
 from warehouse_mj.policies import load_policy, policy_display_name, reads_privileged
-from warehouse_mj.privileged import PRIVILEGED_DIM, PRIVILEGED_FIELDS
+from warehouse_mj.privileged import AGV_AHEAD_S, PRIVILEGED_DIM, PRIVILEGED_FIELDS
 from warehouse_mj.robot import load_robot_spec
 
 FIELD = {name: k for k, name in enumerate(PRIVILEGED_FIELDS)}
@@ -24,10 +24,14 @@ def _obs(n: int = 1, speed_fraction: float = 2 / 3) -> dict[str, np.ndarray]:
     }
 
 
-def _agv(obs: dict, slot: int, x: float, y: float, vx: float, vy: float) -> None:
+def _agv(obs: dict, slot: int, x: float, y: float, vx: float, vy: float, ahead=None) -> None:
+    """An AGV in the privileged group; its track ahead runs straight on unless ``ahead`` gives it."""
     row = obs["privileged"][0]
     for name, value in (("x_m", x), ("y_m", y), ("vx_mps", vx), ("vy_mps", vy), ("present", 1.0)):
         row[FIELD[f"agv{slot}_{name}"]] = value
+    for t, (ax, ay) in zip(AGV_AHEAD_S, ahead or [(x + vx * t, y + vy * t) for t in AGV_AHEAD_S], strict=True):
+        row[FIELD[f"agv{slot}_ahead{t:g}s_x_m"]] = ax
+        row[FIELD[f"agv{slot}_ahead{t:g}s_y_m"]] = ay
 
 
 def test_with_nothing_predicted_it_commands_what_dwa_commands():
@@ -52,6 +56,21 @@ def test_an_agv_about_to_cross_ahead_makes_it_brake_where_dwa_drives_on():
     obs = _obs()
     _agv(obs, 0, x=2.5, y=-3.0, vx=0.0, vy=-1.2)
     np.testing.assert_array_equal(PrivilegedDWAPolicy(robot, 1, 0.1).act(obs), dwa_command)
+
+
+def test_an_agv_whose_track_turns_into_the_robot_s_lane_is_seen_coming():
+    """Driving parallel, 3 m to the right, then round a corner across the robot's way."""
+    robot = load_robot_spec()
+    obs = _obs()
+    dwa_command = DWAPolicy(robot, 1, 0.1).act(obs)
+    _agv(obs, 0, x=2.5, y=-3.0, vx=1.2, vy=0.0, ahead=[(3.5, -2.2), (3.5, -1.0), (3.5, 0.2)])
+    along_track = PrivilegedDWAPolicy(robot, 1, 0.1)
+    command = along_track.act(obs)
+    assert along_track.last_conflict[0] and command[0, 0] < 0.7 * dwa_command[0, 0]
+    # at constant velocity the same AGV drives on parallel and nothing conflicts
+    straight = PrivilegedDWAPolicy(robot, 1, 0.1, PrivilegedDWAConfig(agv_along_track=False))
+    np.testing.assert_array_equal(straight.act(obs), dwa_command)
+    assert not straight.last_conflict[0]
 
 
 def test_it_refuses_an_observation_without_the_privileged_group():

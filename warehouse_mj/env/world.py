@@ -34,7 +34,7 @@ from warehouse_mj.obstacles import (
     place_debris,
 )
 from warehouse_mj.planners import RoutePlanner
-from warehouse_mj.privileged import privileged_features
+from warehouse_mj.privileged import AGV_AHEAD_S, privileged_features
 from warehouse_mj.randomization import PhysicsFields, RandomizationPreset, apply_physics_draws, latency_steps
 from warehouse_mj.rng import BatchRNG
 from warehouse_mj.robot import RobotSpec
@@ -457,6 +457,7 @@ class PhysicsWorld:
             agv_xy=agvs.xy,
             agv_velocity_xy=agvs.velocity_xy,
             agv_yaw_rad=agvs.yaw_rad,
+            agv_ahead_xy=agvs.track_ahead_xy(np.asarray(AGV_AHEAD_S)),
             debris_xy=self.mocap_pos[:, debris, :2],
             debris_present=np.arange(len(debris))[None, :] < self.debris_placed[:, None],
             draws=draws,

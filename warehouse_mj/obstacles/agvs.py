@@ -590,6 +590,26 @@ class AGVSim:
         track_poses(arc_m, self._inv_ds, self._samples, self._sample_offset, self._path_xy, self._path_tangent, xy, yaw)
         return xy, yaw
 
+    def track_ahead_xy(self, times_s: np.ndarray) -> np.ndarray:
+        """(N, K, T, 2) where each AGV would be after each of ``times_s`` (s), driving on along its track.
+
+        A prediction, not the simulation: every AGV accelerates from its speed to its cruise speed at
+        ``accel_mps2`` and keeps it, as it does with the way ahead clear. It ignores the AGV ahead
+        and the crossing zones, so it over-predicts an AGV that will wait; a planner that reads it
+        errs to the cautious side, and, unlike constant velocity, it follows the track around its
+        corners.
+        """
+        times = np.asarray(times_s, dtype=np.float64).reshape(1, 1, -1)
+        speed = self.speed_mps[..., None]
+        cruise = np.maximum(self.cruise_speed_mps[..., None], speed)
+        ramp_s = (cruise - speed) / self.cfg.accel_mps2
+        ramp = np.minimum(times, ramp_s)
+        travelled = speed * ramp + 0.5 * self.cfg.accel_mps2 * ramp**2 + cruise * (times - ramp)
+        arc = np.mod(self.arc_m[..., None] + travelled, self._track_length[None, :, None])
+        n, k, t = arc.shape
+        xy, _ = self._pose(np.swapaxes(arc, 1, 2).reshape(n * t, k))
+        return np.swapaxes(xy.reshape(n, t, k, 2), 1, 2)
+
     def step(self, rng: BatchRNG | None = None) -> None:
         """Advance every environment's AGVs by dt_s. AGV motion is deterministic: rng is unused.
 

@@ -15,12 +15,15 @@ Each control step, for every environment at once:
    ``escape_turns_radps``) for a robot standing where a person or AGV will walk or drive into it
    (it cannot reverse). The proposal is first, then in that order.
 3. Each is rolled out for ``horizon_s`` with the robot's speed ramping to the command at its
-   acceleration and deceleration limits (RobotSpec, from the MJCF), while every person and AGV
-   of the privileged group moves on at its current velocity. A candidate is in conflict at the
-   first time its footprint circle comes within ``margin_m`` of an obstacle's circle (radii: the
-   robot's half diagonal, a person's ``PeopleConfig.radius_m``, an AGV's half diagonal from
-   ``AGVConfig``). Alternatives must also keep out of DWA's own margin of the lidar's obstacles
-   over DWA's horizon (``DWAPolicy.trajectory_clearance_m``), so that dodging an AGV does not scrape a rack.
+   acceleration and deceleration limits (RobotSpec, from the MJCF), while every person of the
+   privileged group moves on at its current velocity and every AGV along its track (the group's
+   positions ``AGV_AHEAD_S`` ahead, joined by straight lines: round its corners, which a constant
+   velocity would cut straight across; ``agv_along_track=False`` for constant velocity). A
+   candidate is in conflict at the first time its footprint circle comes within ``margin_m`` of
+   an obstacle's circle (radii: the robot's half diagonal, a person's ``PeopleConfig.radius_m``,
+   an AGV's half diagonal from ``AGVConfig``). Alternatives must also keep out of DWA's own margin
+   of the lidar's obstacles over DWA's horizon (``DWAPolicy.trajectory_clearance_m``), so that
+   dodging an AGV does not scrape a rack.
 4. The first candidate without a conflict is commanded; if every one conflicts, the one whose
    conflict comes latest (ties: the larger least gap over the horizon, then the earlier candidate).
 
@@ -39,7 +42,7 @@ import numpy as np
 from warehouse_mj.interface import NavState
 from warehouse_mj.obstacles import AGVConfig, PeopleConfig
 from warehouse_mj.planners.dwa import DWAConfig, DWAPolicy
-from warehouse_mj.privileged import AGV_SLOTS, PEOPLE_SLOTS, PRIVILEGED_FIELDS, PRIVILEGED_GROUP
+from warehouse_mj.privileged import AGV_AHEAD_S, AGV_SLOTS, PEOPLE_SLOTS, PRIVILEGED_FIELDS, PRIVILEGED_GROUP
 from warehouse_mj.robot import RobotSpec
 
 _FIELD = {name: k for k, name in enumerate(PRIVILEGED_FIELDS)}
@@ -56,6 +59,7 @@ class PrivilegedDWAConfig:
     turn_offsets_radps: tuple[float, ...] = (0.8, -0.8)  # harder turns, at full and half the proposal's speed
     escape_speeds_mps: tuple[float, ...] = (0.5, 1.0)  # escapes, tried after braking: these speeds ...
     escape_turns_radps: tuple[float, ...] = (0.0, 1.0, -1.0)  # ... at these turn rates
+    agv_along_track: bool = True  # AGVs predicted along their tracks (else at constant velocity)
 
     def __post_init__(self) -> None:
         if not (self.horizon_s > 0 and self.step_s > 0 and self.margin_m >= 0):
@@ -71,6 +75,9 @@ def _slot_columns(prefix: str, slots: int, wanted: tuple[str, ...]) -> np.ndarra
 
 _PEOPLE = _slot_columns("person", PEOPLE_SLOTS, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
 _AGVS = _slot_columns("agv", AGV_SLOTS, ("x_m", "y_m", "vx_mps", "vy_mps", "present"))
+_AGVS_AHEAD = _slot_columns(
+    "agv", AGV_SLOTS, tuple(f"ahead{t:g}s_{axis}_m" for t in AGV_AHEAD_S for axis in ("x", "y"))
+)  # (slots, 2 * len(AGV_AHEAD_S)): x, y at each prediction time
 
 
 class PrivilegedDWAPolicy:
@@ -99,6 +106,11 @@ class PrivilegedDWAPolicy:
         radii = [people.radius_m] * PEOPLE_SLOTS + [0.5 * math.hypot(agvs.length_m, agvs.width_m)] * AGV_SLOTS
         self.reach_m = self.robot_radius_m + np.array(radii) + cfg.margin_m  # (J,) centre distance of a conflict
         self.times_s = cfg.step_s * np.arange(1, max(1, round(cfg.horizon_s / cfg.step_s)) + 1)
+        # the AGVs' way between their predicted positions (0 s, then AGV_AHEAD_S): segment and
+        # fraction of each prediction time; past the last one the last segment runs on
+        knots_s = np.array([0.0, *AGV_AHEAD_S])
+        self._segment = np.clip(np.searchsorted(knots_s, self.times_s) - 1, 0, len(knots_s) - 2)
+        self._fraction = (self.times_s - knots_s[self._segment]) / np.diff(knots_s)[self._segment]
         self.last_conflict = np.zeros(num_envs, dtype=bool)  # whether DWA's own proposal was in conflict
         # candidates: proposal, slower arcs, harder turns at two speeds, brake turning, brake straight, escapes
         self.brake_index = 1 + len(cfg.slow_fractions) + 2 * len(cfg.turn_offsets_radps) + 1
@@ -106,6 +118,10 @@ class PrivilegedDWAPolicy:
     def reset(self, done: np.ndarray) -> None:
         """Environments whose mask is true start anew (DWA's memory of its last command)."""
         self.dwa.reset(done)
+
+    def executed(self, commands: np.ndarray) -> None:
+        """The robot received ``commands`` (N, 2), not this planner's (a teacher whose student drives)."""
+        self.dwa.executed(commands)
 
     # ----- the planner ---------------------------------------------------------------------
     def candidates(self, proposal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -151,6 +167,11 @@ class PrivilegedDWAPolicy:
         velocity = obstacles[..., 2] + 1j * obstacles[..., 3]
         present = obstacles[..., 4] > 0.5
         future = start[None] + velocity[None] * self.times_s[:, None, None]  # (T, N, J)
+        if self.config.agv_along_track:
+            ahead = privileged[:, _AGVS_AHEAD]  # (N, A, 2 * len(AGV_AHEAD_S))
+            knots = np.concatenate([start[:, PEOPLE_SLOTS:, None], ahead[..., 0::2] + 1j * ahead[..., 1::2]], axis=2)
+            along = knots[..., self._segment] * (1.0 - self._fraction) + knots[..., self._segment + 1] * self._fraction
+            future[:, :, PEOPLE_SLOTS:] = np.moveaxis(along, 2, 0)
         distance = np.abs(paths[..., None] - future[:, :, None, :])  # (T, N, C, J)
         gap = np.where(present[None, :, None, :], distance - self.reach_m, np.inf).min(axis=3)  # (T, N, C)
         hit = gap < 0.0
