@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 
     from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.nearmiss import NearMissConfig, NearMissState
+    from warehouse_mj.observation import ObservationSpec
     from warehouse_mj.robot import RobotSpec
 
 # {"scan": (N, 3, B) float32, "proprio": (N, 4) float32}, and with EnvConfig.privileged also
@@ -135,6 +136,7 @@ class NavBatch(Protocol):
     near_miss_config: NearMissConfig
     control_period_s: float
     auto_reset: bool
+    observation_spec: ObservationSpec  # what ``observation()`` holds: config.observation, checked
 
     @property
     def action_low(self) -> np.ndarray:

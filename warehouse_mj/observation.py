@@ -1,7 +1,11 @@
 """The policy's observation, defined once: what the environment builds and the robot's runner rebuilds.
 
 Table 1 of the paper: the last ``SCAN_STACK`` lidar scans, oldest first, and ``PROPRIO_DIM``
-proprioceptive values. The simulation (``warehouse_mj.env``) and the torch-free deploy runner
+proprioceptive values. ``ObservationSpec`` widens it, for the method issue's policies: the stacked
+scans taken ``scan_spacing_steps`` control periods apart (three scans 0.1 s apart show an AGV at
+11 m move 1.5 beams; 0.3 s apart, 4.5), and the last command sent in the proprioception (what a
+planner like DWA keeps as its memory). The default spec is the paper's observation, which every
+policy exported before it reads. The simulation (``warehouse_mj.env``) and the torch-free deploy runner
 (``warehouse_mj.deploy``) both call these functions, so a policy sees on the robot exactly the
 numbers it was trained and evaluated on. Numpy only: a robot computer needs neither MuJoCo nor
 torch to import this module.
@@ -15,11 +19,98 @@ travel in its ONNX graph), not here.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
 import numpy as np
+
+from warehouse_mj.errors import UserError
 
 SCAN_STACK = 3  # the policy sees the last 3 scans (the paper's temporal stack)
 PROPRIO_DIM = 4  # v / v_max, w / w_max, subgoal distance (m), subgoal heading (rad)
 PROPRIO_FIELDS = ("speed_fraction", "yaw_rate_fraction", "subgoal_distance_m", "subgoal_heading_rad")
+# with ObservationSpec.last_command: the command sent last period, over the robot's limits like the odometry
+LAST_COMMAND_FIELDS = ("last_speed_command_fraction", "last_yaw_rate_command_fraction")
+
+
+@dataclass(frozen=True)
+class ObservationSpec:
+    """What a policy reads: how many scans, how far apart, and whether its last command is in the proprioception.
+
+    ``scan_stack`` scans, oldest first, ``scan_spacing_steps`` control periods apart (the newest is
+    this period's); ``last_command`` appends ``LAST_COMMAND_FIELDS`` to ``PROPRIO_FIELDS``. The
+    environment (``EnvConfig.observation``), a checkpoint's metadata and an export's deploy block
+    record it as ``to_dict()``; the default is the paper's observation.
+    """
+
+    scan_stack: int = SCAN_STACK
+    scan_spacing_steps: int = 1
+    last_command: bool = False
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any] | None, source: str) -> ObservationSpec:
+        """A checked spec from a plain mapping (missing keys: the defaults); one-line UserError otherwise."""
+        values = {} if values is None else values
+        if not isinstance(values, Mapping):
+            raise UserError(f"{source}: observation must be a mapping, got {type(values).__name__}")
+        known = ("scan_stack", "scan_spacing_steps", "last_command")
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise UserError(f"{source}: unknown observation option {unknown[0]!r}; known: {', '.join(known)}")
+        spec = cls(**values)
+        for name in ("scan_stack", "scan_spacing_steps"):
+            value = getattr(spec, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise UserError(f"{source}: observation.{name} must be a positive integer, got {value!r}")
+        if not isinstance(spec.last_command, bool):
+            raise UserError(f"{source}: observation.last_command must be true or false, got {spec.last_command!r}")
+        return spec
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for configs and metadata."""
+        return asdict(self)
+
+    @property
+    def proprio_fields(self) -> tuple[str, ...]:
+        """The proprioception's values, in order."""
+        return PROPRIO_FIELDS + (LAST_COMMAND_FIELDS if self.last_command else ())
+
+    @property
+    def proprio_dim(self) -> int:
+        """How many proprioceptive values."""
+        return len(self.proprio_fields)
+
+    @property
+    def history_steps(self) -> int:
+        """Scans kept to pick the stack from: the newest and the oldest are this many minus one periods apart."""
+        return (self.scan_stack - 1) * self.scan_spacing_steps + 1
+
+
+class ScanHistory:
+    """The last ``spec.history_steps`` normalised scans of N robots, and the stack a policy reads from them.
+
+    One class for the environment and the deploy runner, so that both stack the same scans. A
+    start fills the whole history with its first scan (the environment's and the runner's
+    convention at an episode's start).
+    """
+
+    def __init__(self, num: int, beams: int, spec: ObservationSpec) -> None:
+        self.spec = spec
+        self.buffer = np.zeros((num, spec.history_steps, beams), dtype=np.float32)
+
+    def push(self, scan: np.ndarray) -> None:
+        """A new period's scans (N, beams) for every robot: the oldest drops out."""
+        self.buffer[:, :-1] = self.buffer[:, 1:]
+        self.buffer[:, -1] = scan
+
+    def fill(self, ids: np.ndarray, scan: np.ndarray) -> None:
+        """Robots ``ids`` start anew: their whole history is ``scan`` (len(ids), beams)."""
+        self.buffer[ids] = scan[:, None, :]
+
+    def stack(self, ids: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """(N, scan_stack, beams) float32 copy: every ``scan_spacing_steps``-th scan, oldest first, newest last."""
+        return self.buffer[ids, :: self.spec.scan_spacing_steps].copy()
 
 
 def normalize_scan(ranges_m: np.ndarray, range_min_m: float, range_max_m: float) -> np.ndarray:
@@ -41,13 +132,21 @@ def write_proprio(
     subgoal_heading_rad: np.ndarray,
     max_linear_speed_mps: float,
     max_angular_speed_radps: float,
+    last_command: np.ndarray | None = None,
 ) -> None:
-    """Fill ``out`` (N, PROPRIO_DIM) float32 with the proprioception in PROPRIO_FIELDS order.
+    """Fill ``out`` (N, PROPRIO_DIM or more) float32 with the proprioception, ``ObservationSpec.proprio_fields``.
 
     Speeds are odometry (wheel encoders) divided by the robot's limits; the subgoal is the route's
     lookahead point in the robot's frame (distance in metres, heading in radians, wrapped to (-pi, pi]).
+    An ``out`` with the last command's columns also needs ``last_command`` (N, 2): the [v m/s,
+    w rad/s] sent last period (zeros at a start), divided by the same limits.
     """
     out[:, 0] = speed_mps / max_linear_speed_mps
     out[:, 1] = yaw_rate_radps / max_angular_speed_radps
     out[:, 2] = subgoal_distance_m
     out[:, 3] = subgoal_heading_rad
+    if out.shape[1] > PROPRIO_DIM:
+        if last_command is None:
+            raise ValueError("this proprioception has the last command's columns: pass last_command")
+        out[:, 4] = last_command[:, 0] / max_linear_speed_mps
+        out[:, 5] = last_command[:, 1] / max_angular_speed_radps

@@ -24,6 +24,7 @@ from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.robot import RobotSpec
 
 if TYPE_CHECKING:
+    from warehouse_mj.env.config import EnvConfig
     from warehouse_mj.interface import NavState
 
 LOADER_GROUP = "warehouse_mj.policy_loaders"  # entry points: name = file suffix without the dot
@@ -38,6 +39,17 @@ PRIVILEGED_PLANNERS = ("privileged_dwa",)
 def reads_privileged(spec: str) -> bool:
     """Whether the POLICY argument names a planner that reads the privileged observation group."""
     return spec in PRIVILEGED_PLANNERS
+
+
+def env_config_for(policy: Policy, base: EnvConfig) -> EnvConfig:
+    """``base`` with the observation ``policy`` reads: a checkpoint records its own (``observation``).
+
+    Planners read any observation, and an ONNX export rebuilds its own from the sensors
+    (``warehouse_mj.deploy``), so only a ``.pt`` policy whose observation is not the paper's
+    changes the config.
+    """
+    observation = getattr(policy, "observation", None)
+    return base.replace(observation=dict(observation)) if observation else base
 
 
 def policy_display_name(spec: str) -> str:

@@ -372,6 +372,8 @@ class TorchPolicy:
         self.action_low = torch.tensor(self.meta["action_low"], dtype=torch.float32)
         self.action_high = torch.tensor(self.meta["action_high"], dtype=torch.float32)
         self.recurrent = bool(getattr(self.actor, "is_recurrent", False))
+        # the observation the environment must give it (warehouse_mj.policies.env_config_for); empty: the paper's
+        self.observation: dict = dict((self.meta.get("extra") or {}).get("observation") or {})
 
     def reset(self, done: np.ndarray) -> None:
         """Clear the recurrent state of finished environments; nothing to do for feed-forward actors."""

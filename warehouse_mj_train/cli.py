@@ -136,8 +136,15 @@ def _run_ppo(args: argparse.Namespace, settings: dict) -> int:
                 flush=True,
             )
 
+    def on_round(row: dict) -> None:  # the distillation stage, before PPO (presets with ``distill``)
+        tqdm.write(
+            f"distill round {row['round']} ({row['driver']} drove): success {_pct(_rate(row['success']))} "
+            f"collision {_pct(_rate(row['collision']))} teacher overrode DWA in {_pct(row['override_share'])} "
+            f"of steps, loss {row['loss']:.4f}, {row['samples']:,} samples, {row['minutes']:.1f} min"
+        )
+
     try:
-        last = trainer.train(total, checkpoint_every, on_iteration)
+        last = trainer.train(total, checkpoint_every, on_iteration, on_round=on_round)
     finally:
         bar.close()
         logger.close()
@@ -185,6 +192,11 @@ def _run_ddpg(args: argparse.Namespace, settings: dict) -> int:
         f"{trainer.gradient_steps:,} gradient steps): {last} and {args.out / ONNX_FILE}"
     )
     return 0
+
+
+def _rate(rate: float | None) -> float:
+    """A share that is None when no episode ended, as NaN (printed as a dash)."""
+    return math.nan if rate is None else rate
 
 
 def _pct(rate: float) -> str:

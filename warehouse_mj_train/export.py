@@ -33,7 +33,7 @@ from warehouse_mj.deploy.graph import ACTION_OUTPUT, META_KEY
 from warehouse_mj.deploy.spec import DEPLOY_KEY, DeploySpec
 from warehouse_mj.errors import UserError
 from warehouse_mj.fileio import write_bytes_atomic
-from warehouse_mj.observation import PROPRIO_DIM
+from warehouse_mj.observation import SCAN_STACK, ObservationSpec
 
 if TYPE_CHECKING:
     from warehouse_mj.robot import RobotSpec
@@ -149,11 +149,16 @@ def _deploy_spec(robot: RobotSpec, meta: Mapping[str, Any], checkpoint_path: Pat
     """The robot's deploy block, after checking that the checkpoint's observation is the one it makes."""
     shapes = {g: [int(d) for d in s] for g, s in meta["obs_shapes"].items()}
     scan_shape = shapes.get("scan", [])
-    fits = len(scan_shape) == 2 and scan_shape[0] > 0 and scan_shape[1] == robot.lidar_beams
-    if not fits or shapes.get("proprio") != [PROPRIO_DIM] or set(shapes) != {"scan", "proprio"}:
+    recorded = (meta.get("extra") or {}).get("observation")  # checkpoints before it: the paper's observation
+    stack = scan_shape[0] if len(scan_shape) == 2 and recorded is None else None
+    observation = ObservationSpec.from_dict(
+        recorded if recorded is not None else {"scan_stack": stack or SCAN_STACK}, f"{checkpoint_path}: metadata"
+    )
+    expected = {"scan": [observation.scan_stack, robot.lidar_beams], "proprio": [observation.proprio_dim]}
+    if shapes != expected:
         raise UserError(
-            f"{checkpoint_path}: the actor reads {shapes}; the deploy runner builds scan [stack, "
-            f"{robot.lidar_beams}] and proprio [{PROPRIO_DIM}] from the robot's sensors"
+            f"{checkpoint_path}: the actor reads {shapes}; the deploy runner builds {expected} from the robot's "
+            f"sensors for the observation {observation.to_dict()}"
         )
     range_max_m = meta["actor_cfg"].get("range_max_m", robot.lidar_range_max_m)
     if range_max_m != robot.lidar_range_max_m:
@@ -161,4 +166,4 @@ def _deploy_spec(robot: RobotSpec, meta: Mapping[str, Any], checkpoint_path: Pat
             f"{checkpoint_path}: the actor was built for a {range_max_m} m scan range, "
             f"the robot's lidar reaches {robot.lidar_range_max_m} m"
         )
-    return DeploySpec.from_robot(robot, stack=scan_shape[0])
+    return DeploySpec.from_robot(robot, observation=observation)

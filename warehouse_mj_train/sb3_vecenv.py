@@ -52,17 +52,18 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
 from warehouse_mj.interface import NavBatch
-from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
+from warehouse_mj.observation import ObservationSpec
 
 OBS_GROUPS = ("scan", "proprio")
 
 
-def observation_space(num_beams: int, stack: int = SCAN_STACK) -> spaces.Dict:
-    """The policy's observation as an SB3 space: ``scan`` (stack, beams) in [0, 1] and ``proprio`` (4,)."""
+def observation_space(num_beams: int, observation: ObservationSpec | None = None) -> spaces.Dict:
+    """The policy's observation as an SB3 space: ``scan`` (stack, beams) in [0, 1] and ``proprio``."""
+    observation = observation or ObservationSpec()
     return spaces.Dict(
         {
-            "scan": spaces.Box(0.0, 1.0, (stack, num_beams), dtype=np.float32),
-            "proprio": spaces.Box(-np.inf, np.inf, (PROPRIO_DIM,), dtype=np.float32),
+            "scan": spaces.Box(0.0, 1.0, (observation.scan_stack, num_beams), dtype=np.float32),
+            "proprio": spaces.Box(-np.inf, np.inf, (observation.proprio_dim,), dtype=np.float32),
         }
     )
 
@@ -90,7 +91,9 @@ class NavSb3VecEnv(VecEnv):
         self._returns = np.zeros(env.num_envs)
         self._lengths = np.zeros(env.num_envs, dtype=np.int64)
         self._start_s = time.perf_counter()
-        super().__init__(env.num_envs, observation_space(env.robot.lidar_beams), action_space(env))
+        super().__init__(
+            env.num_envs, observation_space(env.robot.lidar_beams, env.observation_spec), action_space(env)
+        )
 
     # ----- SB3's contract ---------------------------------------------------------------------
     def reset(self) -> VecEnvObs:

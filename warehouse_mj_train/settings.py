@@ -12,6 +12,8 @@ A preset (``training/presets/<name>.yaml``, or a user's copy) holds everything a
   by default ``scan`` and ``proprio`` for both; a critic that also reads ``privileged`` (the
   simulator's ground truth, ``warehouse_mj.privileged``) is an asymmetric actor-critic, and the
   environment then computes that group. The actor never reads it: a deployed policy has no such input;
+- ``distill``: optional, a teacher-student stage before PPO (``warehouse_mj_train.distill``): the
+  actor first imitates a planner that reads ground truth (DAgger), then PPO fine-tunes it;
 - ``algorithm``: optional, ``ppo``. A preset with ``algorithm: ddpg`` is the DDPG baseline's, with
   settings of its own (``warehouse_mj_train.ddpg_settings``); both share ``check_env``,
   ``fill_range_max``, ``env_config`` and ``fingerprint`` from here.
@@ -47,6 +49,7 @@ TOP_LEVEL_KEYS = (
     "actor",
     "critic",
     "obs_groups",
+    "distill",
 )
 # The groups a deployed policy reads, and the ground truth a critic may read besides
 POLICY_GROUPS = ("scan", "proprio")
@@ -89,7 +92,7 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     unknown = sorted(set(settings) - set(TOP_LEVEL_KEYS))
     if unknown:
         raise UserError(f"{source}: unknown training setting {unknown[0]!r}; known: {', '.join(TOP_LEVEL_KEYS)}")
-    optional = ("algorithm", "preset", "description", "seed", "obs_groups")
+    optional = ("algorithm", "preset", "description", "seed", "obs_groups", "distill")
     missing = [k for k in TOP_LEVEL_KEYS if k not in settings and k not in optional]
     if settings.get("algorithm", "ppo") != "ppo":
         raise UserError(f"{source}: these are PPO settings; algorithm must be ppo, got {settings['algorithm']!r}")
@@ -132,6 +135,10 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     except (TypeError, ValueError) as exc:
         raise UserError(f"{source}: near_miss_advantage.lambda_schedule: {exc}") from None
     check_obs_groups(out.get("obs_groups", DEFAULT_OBS_GROUPS), source)
+    if "distill" in out:
+        from warehouse_mj_train.distill import DistillConfig
+
+        DistillConfig.from_dict(out["distill"], source)
     for key in ("actor", "critic"):
         if "class_name" not in out[key]:
             raise UserError(f"{source}: {key} needs a class_name (e.g. warehouse_mj_train.models:ScanModel)")
@@ -162,9 +169,14 @@ def check_obs_groups(obs_groups: Any, source: str) -> None:
 
 
 def reads_privileged(settings: Mapping[str, Any]) -> bool:
-    """Whether any network of the run reads the privileged group (the environment must compute it)."""
+    """Whether a network or the distillation teacher of the run reads the privileged group (the env computes it)."""
+    from warehouse_mj.policies import reads_privileged as planner_reads_privileged
+
     groups = settings.get("obs_groups", DEFAULT_OBS_GROUPS)
-    return any(PRIVILEGED_GROUP in names for names in groups.values())
+    teacher = (settings.get("distill") or {}).get("teacher", "privileged_dwa") if "distill" in settings else None
+    return any(PRIVILEGED_GROUP in names for names in groups.values()) or (
+        teacher is not None and planner_reads_privileged(teacher)
+    )
 
 
 def check_step_size(ppo: Mapping[str, Any], source: str) -> None:

@@ -13,7 +13,13 @@ inference mode, compute returns, update. Around it:
   written atomically by the project's checkpoint code, with the critic, the optimiser, the
   observation normaliser (inside the models), the lambda schedule and the episode counter, so
   that ``resume`` continues from the newest one; the resolved settings in ``RUN/settings.json``;
-- at the end, ``RUN/policy.onnx`` by the project's exporter.
+- at the end, ``RUN/policy.onnx`` by the project's exporter;
+- with a ``distill`` block in the settings, a teacher-student stage before the first iteration
+  (``warehouse_mj_train.distill``): the actor imitates a ground-truth planner by DAgger, is saved
+  as ``RUN/student.pt`` (a policy checkpoint like any other) with the rounds' figures in
+  ``RUN/distill.json``, and PPO fine-tunes it, the critic alone for the first
+  ``critic_warmup_iterations``. A run killed during the stage starts it again; one killed
+  after it loads ``student.pt`` rather than distil twice.
 
 A run killed at any moment (even ``kill -9``) loses at most the iterations since its last
 checkpoint: the files on disk are always whole.
@@ -131,6 +137,11 @@ class Trainer:
             except (RuntimeError, ValueError, KeyError) as exc:
                 raise UserError(f"{self.run_dir}: cannot resume from its checkpoint: {one_line(exc)}") from None
         self.recent: deque[dict] = deque(maxlen=ROLLING_WINDOW)  # finished episodes, for the progress figures
+        self.distill_cfg = None
+        if "distill" in settings:
+            from warehouse_mj_train.distill import DistillConfig
+
+            self.distill_cfg = DistillConfig.from_dict(settings["distill"], "distill")
 
     # ----- the run folder --------------------------------------------------------------------
     def _prepare_run_dir(self, resume: bool) -> None:
@@ -164,6 +175,9 @@ class Trainer:
                 alg.compute_returns(obs)
         finally:
             torch.set_num_threads(self.settings["torch_threads"])
+        warming_up = self.distill_cfg is not None and index < self.distill_cfg.critic_warmup_iterations
+        for parameter in alg.actor.parameters():  # a distilled actor waits for the critic to learn its values
+            parameter.requires_grad_(not warming_up)
         losses = alg.update()
         update_s = time.perf_counter() - start
         self.episodes_started += len(finished)
@@ -205,9 +219,12 @@ class Trainer:
         checkpoint_every: int,
         on_iteration: Callable[[IterationStats, Trainer], None] | None = None,
         export: bool = True,
+        on_round: Callable[[dict], None] | None = None,
     ) -> Path:
         """Run up to iteration ``iterations`` (a total: a resumed run does what is left); return the last checkpoint."""
         last = None
+        if self.distill_cfg is not None and self.start_iteration == 0:
+            self.student(on_round)
         self.alg.train_mode()
         for index in range(self.start_iteration, iterations):
             stats = self.iteration(index)
@@ -226,18 +243,47 @@ class Trainer:
             export_onnx(last, self.run_dir / ONNX_FILE)
         return last
 
+    def student(self, on_round: Callable[[dict], None] | None = None) -> None:
+        """The distilled actor: loaded from ``RUN/student.pt`` if the stage ran before, else distilled and saved."""
+        import json
+
+        from warehouse_mj.fileio import write_text_atomic
+        from warehouse_mj_train.checkpoint import read_checkpoint
+        from warehouse_mj_train.distill import LOG_FILE, STUDENT_FILE, distill, set_action_std
+
+        path = self.run_dir / STUDENT_FILE
+        actor = self.alg.actor
+        if path.is_file():
+            loaded, _ = read_checkpoint(path)
+            try:
+                actor.load_state_dict(loaded["actor_state_dict"], strict=True)
+            except (RuntimeError, KeyError) as exc:
+                raise UserError(f"{path}: does not fit this run's actor: {one_line(exc)}") from None
+            set_action_std(actor, self.distill_cfg.finetune_std)  # this run's exploration, not the file's
+            return
+        rounds = distill(self.env.env, actor, self.distill_cfg, self.settings["seed"], on_round)
+        self.episodes_started += sum(r["episodes"] for r in rounds)
+        self.env.resync()  # the stage stepped the batch itself
+        write_text_atomic(self.run_dir / LOG_FILE, json.dumps(rounds, indent=1) + "\n")
+        self._write_checkpoint(path, 0, {"stage": "distilled"}, training=False)
+
     def save(self, index: int) -> Path:
         """Write ``model_<index>.pt`` atomically (policy metadata, critic, optimiser, lambda, episode counter)."""
+        return self._write_checkpoint(self.run_dir / f"model_{index}.pt", index, {"iteration": index}, training=True)
+
+    def _write_checkpoint(self, path: Path, index: int, extra: dict[str, Any], training: bool) -> Path:
+        """The actor with its metadata, atomically; with ``training`` also the critic and the optimiser's state."""
         from warehouse_mj_train.checkpoint import save_policy_checkpoint
 
         alg = self.alg
-        state = alg.save()
-        # the actor and critic weights are written by save_policy_checkpoint itself, with the metadata
-        del state["actor_state_dict"], state["critic_state_dict"]
-        state["trainer_state"] = {"episodes_started": int(self.episodes_started)}
+        state = None
+        if training:
+            state = alg.save()
+            # the actor and critic weights are written by save_policy_checkpoint itself, with the metadata
+            del state["actor_state_dict"], state["critic_state_dict"]
+            state["trainer_state"] = {"episodes_started": int(self.episodes_started)}
         obs = self.env.get_observations()
         shapes = {group: list(obs[group].shape[1:]) for group in OBS_GROUPS}
-        path = self.run_dir / f"model_{index}.pt"
         try:
             save_policy_checkpoint(
                 path,
@@ -246,8 +292,12 @@ class Trainer:
                 self.env.env.action_low,
                 self.env.env.action_high,
                 shapes,
-                extra={"settings_fingerprint": run_settings.fingerprint(self.settings), "iteration": index},
-                critic=alg.critic,
+                extra={
+                    "settings_fingerprint": run_settings.fingerprint(self.settings),
+                    "observation": self.env.env.observation_spec.to_dict(),  # what the export's runner rebuilds
+                    **extra,
+                },
+                critic=alg.critic if training else None,
                 iteration=index,
                 training_state=state,
             )

@@ -93,6 +93,10 @@ class NavVecEnv(VecEnv):
         """The current observation groups (no reset)."""
         return self._obs
 
+    def resync(self) -> None:
+        """Read the observation again after something other than ``step`` stepped the batch (distillation)."""
+        self._obs = self._to_tensordict(self.env.observation())
+
     def squash(self, actions: torch.Tensor) -> torch.Tensor:
         """Raw Gaussian actions (N, 2) -> commands [v m/s, w rad/s] inside the robot's action box."""
         return squash_actions(actions, self._low, self._high)

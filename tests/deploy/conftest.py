@@ -9,7 +9,7 @@ import numpy as np
 import onnx
 import pytest
 
-from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
+from warehouse_mj.observation import ObservationSpec
 
 REPO = Path(__file__).parents[2]
 BLOCKER = '''
@@ -52,6 +52,17 @@ def without(tmp_path) -> Callable[..., dict[str, str]]:
 @pytest.fixture(scope="session")
 def exported(robot, tmp_path_factory) -> dict:
     """A small trained-looking actor: its checkpoint and ONNX export (non-trivial weights and normaliser)."""
+    return _export(robot, tmp_path_factory.mktemp("deploy_policy"), ObservationSpec())
+
+
+@pytest.fixture(scope="session")
+def exported_wide(robot, tmp_path_factory) -> dict:
+    """The same for the method issue's observation: scans 0.3 s apart and the last command in the proprioception."""
+    spec = ObservationSpec(scan_spacing_steps=3, last_command=True)
+    return _export(robot, tmp_path_factory.mktemp("deploy_policy_wide"), spec)
+
+
+def _export(robot, folder: Path, spec: ObservationSpec) -> dict:
     import torch
     from tensordict import TensorDict
 
@@ -64,8 +75,9 @@ def exported(robot, tmp_path_factory) -> dict:
     rng = np.random.default_rng(0)
 
     def obs(n: int) -> TensorDict:
-        scan = torch.from_numpy(rng.random((n, SCAN_STACK, beams), dtype=np.float32))
-        proprio = torch.from_numpy((rng.normal(size=(n, PROPRIO_DIM)) * [0.3, 0.5, 2.0, 1.5]).astype(np.float32))
+        scan = torch.from_numpy(rng.random((n, spec.scan_stack, beams), dtype=np.float32))
+        scale = [0.3, 0.5, 2.0, 1.5, 0.5, 0.5][: spec.proprio_dim]
+        proprio = torch.from_numpy((rng.normal(size=(n, spec.proprio_dim)) * scale).astype(np.float32))
         return TensorDict({"scan": scan, "proprio": proprio}, batch_size=[n])
 
     torch.manual_seed(3)
@@ -76,11 +88,11 @@ def exported(robot, tmp_path_factory) -> dict:
     actor.train()
     actor.update_normalization(obs(128))
     actor.eval()
-    folder = tmp_path_factory.mktemp("deploy_policy")
     low = [0.0, -robot.max_angular_speed_radps]
     high = [robot.max_linear_speed_mps, robot.max_angular_speed_radps]
-    shapes = {"scan": (SCAN_STACK, beams), "proprio": (PROPRIO_DIM,)}
-    checkpoint = save_policy_checkpoint(folder / "small_policy.pt", actor, cfg, low, high, shapes)
+    shapes = {"scan": (spec.scan_stack, beams), "proprio": (spec.proprio_dim,)}
+    extra = {"observation": spec.to_dict()} if spec != ObservationSpec() else None  # as before the spec existed
+    checkpoint = save_policy_checkpoint(folder / "small_policy.pt", actor, cfg, low, high, shapes, extra)
     onnx_path = export_onnx(checkpoint, folder / "small_policy.onnx")
     return {"checkpoint": checkpoint, "onnx": onnx_path, "folder": folder}
 

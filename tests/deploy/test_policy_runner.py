@@ -14,7 +14,7 @@ import pytest
 
 from warehouse_mj.deploy import DeploySpec, LaserScan, OnnxGraph, OnnxPolicy, PolicyRunner
 from warehouse_mj.errors import UserError
-from warehouse_mj.observation import SCAN_STACK
+from warehouse_mj.observation import LAST_COMMAND_FIELDS, SCAN_STACK, ObservationSpec
 
 REPO = Path(__file__).parents[2]
 
@@ -168,16 +168,24 @@ def test_exports_without_the_deploy_block_read_the_robots_mjcf(pre_deploy_export
     assert OnnxGraph(pre_deploy_export).spec == DeploySpec.from_robot(robot)
 
 
-def test_the_evaluation_runs_the_runner_bit_identically_to_the_environments_observation(exported):
-    """A real rollout with episode ends and forced restarts: runner path == env observation into the graph."""
+@pytest.mark.parametrize("which", ["exported", "exported_wide"])
+def test_the_evaluation_runs_the_runner_bit_identically_to_the_environments_observation(which, request):
+    """A real rollout with episode ends and forced restarts: runner path == env observation into the graph.
+
+    For the paper's observation and for the wide one (scans 0.3 s apart, the last command), whose
+    runner keeps a longer scan history and its own last command.
+    """
     from warehouse_mj.env.batched import WarehouseNavBatch
     from warehouse_mj.env.config import EnvConfig
+
+    exported = request.getfixturevalue(which)
+    spec = OnnxGraph(exported["onnx"]).spec.observation
 
     # Short timeouts (1 s + route / 30 m/s, 1.3-2 s) so that episodes end and restart within the rollout;
     # sim2real randomization: lidar noise and dropout (no-return beams) in the scans.
     config = EnvConfig(
         layout_preset="small", density="medium", randomization="sim2real", timeout_base_s=1.0,
-        timeout_speed_fraction=20.0, threads=1,
+        timeout_speed_fraction=20.0, threads=1, observation=spec.to_dict(),
     )  # fmt: skip
     num_envs = 4
     env = WarehouseNavBatch(config, num_envs=num_envs)
@@ -211,6 +219,40 @@ def test_the_evaluation_runs_the_runner_bit_identically_to_the_environments_obse
     env.close()
     assert restarts >= 2 * num_envs and no_returns > 0
     assert np.all(np.ptp(np.concatenate(commands), axis=0) > 0.5)  # the policy does not send one command
+    assert obs["proprio"].shape[1] == spec.proprio_dim and obs["scan"].shape[1] == spec.scan_stack
+
+
+def test_the_wide_observation_is_recorded_and_an_old_export_reads_the_paper_s(exported, exported_wide):
+    wide = OnnxGraph(exported_wide["onnx"])
+    assert wide.inputs == {"scan": (3, wide.spec.scan.beams), "proprio": (6,)}
+    assert wide.meta["deploy"]["proprio_fields"][-2:] == list(LAST_COMMAND_FIELDS)
+    assert wide.meta["deploy"]["scan_spacing_steps"] == 3
+    old = dict(OnnxGraph(exported["onnx"]).meta["deploy"])
+    del old["proprio_fields"], old["scan_spacing_steps"]  # as exports before the wide observation were written
+    assert DeploySpec.from_dict(old, "old.onnx").observation == ObservationSpec()
+    with pytest.raises(UserError, match=r"^old.onnx: bad deploy metadata: its proprioception is \['speed_fraction'\]"):
+        DeploySpec.from_dict({**old, "proprio_fields": ["speed_fraction"]}, "old.onnx")
+
+
+def test_the_wide_runner_stacks_scans_three_periods_apart_and_reads_its_last_command(exported_wide, robot, beams):
+    runner = PolicyRunner.from_file(exported_wide["onnx"], num_robots=2)
+    scale = np.float32(1.0 / robot.lidar_range_max_m)
+    scans, sent = [], []
+    for seed in range(8):
+        r = readings(2, beams, seed)
+        scans.append(np.clip(r["ranges"], robot.lidar_range_min_m, robot.lidar_range_max_m) * scale)
+        proprio_last = None if not sent else sent[-1]
+        sent.append(act(runner, r))
+        observation = runner.last_observation
+        expected_stack = [scans[max(0, seed - 3 * k)] for k in (2, 1, 0)]  # oldest first, the start repeated
+        np.testing.assert_array_equal(observation["scan"], np.stack(expected_stack, axis=1))
+        last = np.zeros((2, 2)) if proprio_last is None else proprio_last
+        limits = np.array([robot.max_linear_speed_mps, robot.max_angular_speed_radps])
+        np.testing.assert_allclose(observation["proprio"][:, 4:], (last / limits).astype(np.float32), rtol=1e-6)
+    runner.reset(np.array([True, False]))
+    act(runner, readings(2, beams, 99))
+    proprio = runner.last_observation["proprio"]
+    assert np.all(proprio[0, 4:] == 0.0) and np.any(proprio[1, 4:])
 
 
 def test_the_deploy_side_needs_neither_torch_nor_mujoco(exported, pre_deploy_export, tmp_path, beams, without):

@@ -72,7 +72,7 @@ def test_an_episode_is_the_same_in_any_batch(small_config):
     batch.reset()
     alone = WarehouseNavBatch(small_config, num_envs=1, auto_reset=False)
     alone.reset_envs(np.array([0]), np.array([2]))
-    np.testing.assert_array_equal(batch.scan_stack[2], alone.scan_stack[0])
+    np.testing.assert_array_equal(batch.scan_history.stack()[2], alone.scan_history.stack()[0])
     for k in range(30):
         action = np.array([[0.8, 0.3 * np.sin(0.2 * k)]])
         ob, rb, tb, *_ = batch.step(np.repeat(action, 3, axis=0))

@@ -67,7 +67,7 @@ def test_gym_dm_env_and_batch_give_the_same_episode(small_config):
     batch.reset()
     assert ts.step_type == dm_env.StepType.FIRST
     np.testing.assert_array_equal(obs_g["scan"], ts.observation["scan"])
-    np.testing.assert_array_equal(obs_g["scan"], batch.scan_stack[0])
+    np.testing.assert_array_equal(obs_g["scan"], batch.scan_history.stack()[0])
     for k in range(25):
         action = np.array([0.9, 0.5 * np.cos(0.3 * k)], dtype=np.float32)
         obs_g, reward_g, terminated, truncated, _ = gym_env.step(action)

@@ -21,7 +21,15 @@ from warehouse_mj.planners.dwa import DWAPolicy
 from warehouse_mj.render.frames import RenderSettings
 from warehouse_mj.render.recorder import EpisodeRecorder, eval_episode_env
 
-_DATA_MEMBERS = ("num_envs", "config", "robot", "near_miss_config", "control_period_s", "auto_reset")
+_DATA_MEMBERS = (
+    "num_envs",
+    "config",
+    "robot",
+    "near_miss_config",
+    "control_period_s",
+    "auto_reset",
+    "observation_spec",
+)
 _METHODS = (
     "reset",
     "reset_envs",

@@ -15,6 +15,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from tensordict import TensorDict
 
 from warehouse_mj.env import EnvConfig, WarehouseNavBatch
+from warehouse_mj.observation import ObservationSpec
 from warehouse_mj_train.models import ScanModel, squash_actions
 from warehouse_mj_train.presets import load_training_preset
 from warehouse_mj_train.sb3_models import DdpgActorExport, ScanFeaturesExtractor, ddpg_policy_kwargs
@@ -140,6 +141,7 @@ class _FaultingBatch:
     action_high = np.array([1.5, 2.0])
 
     robot = SimpleNamespace(lidar_beams=360)
+    observation_spec = ObservationSpec()
 
     def __init__(self) -> None:
         self.steps = 0

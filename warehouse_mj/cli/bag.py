@@ -47,8 +47,8 @@ def run(args: argparse.Namespace) -> int:
     base = episode_base_config(args)
     robot = load_robot_spec()
     for k, target in targets.items():
-        policy = episode_policy(args, base)
-        env = eval_episode_env(args.seed, args.density, k, base)
+        policy, config = episode_policy(args, base)
+        env = eval_episode_env(args.seed, args.density, k, config)
         try:
             log = log_episode(env, policy)
         finally:

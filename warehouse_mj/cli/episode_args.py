@@ -70,12 +70,16 @@ def episode_base_config(args: argparse.Namespace):
 
 
 def episode_policy(args: argparse.Namespace, base):
-    """The --policy for one environment at the config's control rate; one-line UserError if unloadable."""
+    """The --policy for one environment at the config's control rate, and the config with the observation it reads.
+
+    One-line UserError if the policy is unloadable.
+    """
     from warehouse_mj.errors import UserError
-    from warehouse_mj.policies import load_policy
+    from warehouse_mj.policies import env_config_for, load_policy
     from warehouse_mj.robot import load_robot_spec
 
     try:
-        return load_policy(args.policy, 1, load_robot_spec(), 1.0 / base.control_hz)
+        policy = load_policy(args.policy, 1, load_robot_spec(), 1.0 / base.control_hz)
     except ImportError as exc:
         raise UserError(f"policy {args.policy!r} cannot be loaded here: {exc}") from None
+    return policy, env_config_for(policy, base)

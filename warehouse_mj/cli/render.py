@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     settings.validate()
     eval_episode(args.seed, args.density, args.episode)  # seed, density and number, before the heavy work
     base = episode_base_config(args)
-    policy = episode_policy(args, base)
+    policy, base = episode_policy(args, base)
     env = eval_episode_env(args.seed, args.density, args.episode, base)
     name = policy_display_name(args.policy)
     title = f"{name} | seed {args.seed} ep {args.episode} | {args.density}"

@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
 
     episode = eval_episode(args.seed, args.density, args.episode)  # before the heavy work
     base = episode_base_config(args)
-    policy = episode_policy(args, base)
+    policy, base = episode_policy(args, base)
     name = getattr(policy, "name", args.policy)
     title = f"warehouse-mj view: {name} | seed {args.seed} ep {args.episode} | {args.density}"
 

@@ -2,8 +2,10 @@
 
 The observation a policy sees is rebuilt here from what a robot measures, with the environment's
 own preprocessing (``warehouse_mj.observation``): the lidar scan clipped, no return read as
-range_max, scaled to [0, 1], the last ``stack`` scans oldest first; odometry speed and yaw rate
-over the robot's limits; the route's subgoal as distance and heading in the robot frame. The
+range_max, scaled to [0, 1], the last ``stack`` scans oldest first (``scan_spacing_steps`` periods
+apart, as the export's deploy block says); odometry speed and yaw rate over the robot's limits; the
+route's subgoal as distance and heading in the robot frame; and, for a policy that reads it, the
+last command this runner returned (the deploy block's ``proprio_fields``). The
 evaluation runs ONNX policies through this same class (``OnnxPolicy``), so what is evaluated is
 what runs on the robot. A robot loop::
 
@@ -32,7 +34,7 @@ from warehouse_mj.deploy.graph import OnnxGraph
 from warehouse_mj.deploy.laserscan import LaserScan, ScanResampler
 from warehouse_mj.deploy.spec import DeploySpec
 from warehouse_mj.errors import UserError
-from warehouse_mj.observation import PROPRIO_DIM, normalize_scan, write_proprio
+from warehouse_mj.observation import ScanHistory, normalize_scan, write_proprio
 
 
 class PolicyRunner:
@@ -49,7 +51,8 @@ class PolicyRunner:
             raise UserError(f"num_robots must be a positive integer, got {num_robots!r}")
         spec = graph.spec
         scan = spec.scan
-        expected = {"scan": (scan.stack, scan.beams), "proprio": (PROPRIO_DIM,)}
+        observation = spec.observation
+        expected = {"scan": (scan.stack, scan.beams), "proprio": (observation.proprio_dim,)}
         if graph.inputs != expected:
             raise UserError(
                 f"{graph.path}: the runner feeds {expected}, the graph reads {graph.inputs} "
@@ -59,7 +62,8 @@ class PolicyRunner:
         self.spec: DeploySpec = spec
         self.num_robots = num_robots
         self._resampler = ScanResampler(scan)
-        self._stack = np.zeros((num_robots, scan.stack, scan.beams), dtype=np.float32)
+        self._history = ScanHistory(num_robots, scan.beams, observation)  # the scans the stack is taken from
+        self._last_command = np.zeros((num_robots, 2))  # what act returned last (zeros after a reset)
         self._fresh = np.ones(num_robots, dtype=bool)  # the next scan fills the whole stack
         self._low = np.asarray(spec.action_low, dtype=np.float64)
         self._high = np.asarray(spec.action_high, dtype=np.float64)
@@ -105,14 +109,13 @@ class PolicyRunner:
         distance, heading = self._subgoal(subgoal_distance_m, subgoal_heading_rad, subgoal_xy_m)
         speed = self._per_robot(speed_mps, "speed_mps")
         yaw_rate = self._per_robot(yaw_rate_radps, "yaw_rate_radps")
-        stack = self._stack
-        stack[:, :-1] = stack[:, 1:]
-        stack[:, -1] = normalized
+        self._history.push(normalized)
         fresh = self._fresh
         if fresh.any():
-            stack[fresh] = normalized[fresh, None, :]
+            self._history.fill(np.flatnonzero(fresh), normalized[fresh])
+            self._last_command[fresh] = 0.0
             fresh[:] = False
-        proprio = np.empty((self.num_robots, PROPRIO_DIM), dtype=np.float32)
+        proprio = np.empty((self.num_robots, self.spec.observation.proprio_dim), dtype=np.float32)
         write_proprio(
             proprio,
             speed,
@@ -121,12 +124,15 @@ class PolicyRunner:
             heading,
             self.spec.max_linear_speed_mps,
             self.spec.max_angular_speed_radps,
+            self._last_command,
         )
-        obs = {"scan": stack.copy(), "proprio": proprio}
+        obs = {"scan": self._history.stack(), "proprio": proprio}
         self.last_observation = obs
         actions = self.graph.run(obs)
         np.copyto(actions, 0.0, where=np.isnan(actions))
-        return np.clip(actions, self._low, self._high)
+        actions = np.clip(actions, self._low, self._high)
+        self._last_command[:] = actions  # the command this runner sends is the next period's last command
+        return actions
 
     # ----- inputs ------------------------------------------------------------------------------
     def _ranges(self, scan: LaserScan | np.ndarray) -> np.ndarray:

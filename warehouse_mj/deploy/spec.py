@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.observation import PROPRIO_FIELDS, SCAN_STACK
+from warehouse_mj.observation import LAST_COMMAND_FIELDS, PROPRIO_FIELDS, SCAN_STACK, ObservationSpec
 
 if TYPE_CHECKING:
     from warehouse_mj.robot import RobotSpec
@@ -86,26 +86,42 @@ class DeploySpec:
     max_angular_speed_radps: float  # proprio[1] = odometry yaw rate / this
     action_low: tuple[float, float]  # (v m/s, w rad/s): the runner's commands lie in [low, high]
     action_high: tuple[float, float]
+    scan_spacing_steps: int = 1  # control periods between the stacked scans
+    last_command: bool = False  # the proprioception ends with the last command sent (LAST_COMMAND_FIELDS)
 
     @classmethod
-    def from_robot(cls, robot: RobotSpec, stack: int = SCAN_STACK) -> DeploySpec:
-        """The robot's parameters and the environment's action box (``interface.action_bounds``)."""
+    def from_robot(
+        cls, robot: RobotSpec, stack: int = SCAN_STACK, observation: ObservationSpec | None = None
+    ) -> DeploySpec:
+        """The robot's parameters and the environment's action box (``interface.action_bounds``).
+
+        ``observation`` (when given, its ``scan_stack`` replaces ``stack``) is what the policy reads.
+        """
         from warehouse_mj.interface import action_bounds
 
         low, high = action_bounds(robot)
+        observation = observation or ObservationSpec(scan_stack=stack)
         return cls(
-            scan=ScanDefinition.from_robot(robot, stack),
+            scan=ScanDefinition.from_robot(robot, observation.scan_stack),
             max_linear_speed_mps=robot.max_linear_speed_mps,
             max_angular_speed_radps=robot.max_angular_speed_radps,
             action_low=(float(low[0]), float(low[1])),
             action_high=(float(high[0]), float(high[1])),
+            scan_spacing_steps=observation.scan_spacing_steps,
+            last_command=observation.last_command,
         )
 
+    @property
+    def observation(self) -> ObservationSpec:
+        """What the policy reads, as the environment's ``ObservationSpec``."""
+        return ObservationSpec(self.scan.stack, self.scan_spacing_steps, self.last_command)
+
     def to_dict(self) -> dict[str, Any]:
-        """Plain data for the export's JSON metadata."""
+        """Plain data for the export's JSON metadata (the proprioception by name; no flag for the last command)."""
         out = asdict(self)
         out["action_low"], out["action_high"] = list(self.action_low), list(self.action_high)
-        out["proprio_fields"] = list(PROPRIO_FIELDS)
+        del out["last_command"]
+        out["proprio_fields"] = list(self.observation.proprio_fields)
         return out
 
     @classmethod
@@ -117,6 +133,10 @@ class DeploySpec:
 
         if not isinstance(data, Mapping):
             raise bad(f"expected a mapping, got {type(data).__name__}")
+        fields = data.get("proprio_fields", list(PROPRIO_FIELDS))  # exports before the field: the paper's
+        known = (list(PROPRIO_FIELDS), list(PROPRIO_FIELDS + LAST_COMMAND_FIELDS))
+        if not isinstance(fields, list) or fields not in known:
+            raise bad(f"its proprioception is {fields}, this code builds {' or '.join(map(str, known))}")
         try:
             scan = dict(data["scan"])
             scan_def = ScanDefinition(
@@ -136,6 +156,8 @@ class DeploySpec:
                 max_angular_speed_radps=float(data["max_angular_speed_radps"]),
                 action_low=low,  # type: ignore[arg-type]
                 action_high=high,  # type: ignore[arg-type]
+                scan_spacing_steps=_integer(data.get("scan_spacing_steps", 1)),
+                last_command=fields == known[1],
             )
         except KeyError as exc:
             raise bad(f"lacks {exc.args[0]!r}") from None
@@ -144,12 +166,11 @@ class DeploySpec:
         problem = scan_def.check() or spec._check()
         if problem:
             raise bad(problem)
-        fields = data.get("proprio_fields", list(PROPRIO_FIELDS))
-        if list(fields) != list(PROPRIO_FIELDS):
-            raise bad(f"its proprioception is {list(fields)}, this code builds {list(PROPRIO_FIELDS)}")
         return spec
 
     def _check(self) -> str | None:
+        if not (isinstance(self.scan_spacing_steps, int) and self.scan_spacing_steps >= 1):
+            return f"scan_spacing_steps must be a positive integer, got {self.scan_spacing_steps!r}"
         speeds = (self.max_linear_speed_mps, self.max_angular_speed_radps)
         if not all(math.isfinite(v) and v > 0.0 for v in speeds):
             return f"speed limits must be positive, got {speeds}"

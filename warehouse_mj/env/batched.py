@@ -37,7 +37,7 @@ from warehouse_mj.interface import (
     StepResult,
 )
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonitor, NearMissState
-from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK, normalize_scan, write_proprio
+from warehouse_mj.observation import ScanHistory, normalize_scan, write_proprio
 from warehouse_mj.obstacles import obstacle_counts
 from warehouse_mj.planners import RouteFollower
 from warehouse_mj.privileged import DRAW_TERMS, PRIVILEGED_DIM, PRIVILEGED_GROUP
@@ -145,9 +145,11 @@ class WarehouseNavBatch(ActionSpace):
         self.substeps = substeps.pop()
         beams = self.robot.lidar_beams
         n = num_envs
-        self.scan_stack = np.zeros((n, SCAN_STACK, beams), dtype=np.float32)
+        self.observation_spec = config.observation_spec()
+        self.scan_history = ScanHistory(n, beams, self.observation_spec)
         self.ranges_m = np.zeros((n, beams), dtype=np.float32)  # float32: mm steps at 12 m, half the traffic
-        self.proprio = np.zeros((n, PROPRIO_DIM), dtype=np.float32)
+        self.proprio = np.zeros((n, self.observation_spec.proprio_dim), dtype=np.float32)
+        self.last_command = np.zeros((n, 2))  # [v m/s, w rad/s] sent last period, after the action box's clip
         self.monitor = NearMissMonitor(self.near_miss_config, self.robot, n, self.control_period_s)
         self.events = NearMissEvents(n, self.near_miss_config, kinds=len(COLLISION_KINDS))
         self.follower = RouteFollower(n, config.lookahead_m)
@@ -227,7 +229,8 @@ class WarehouseNavBatch(ActionSpace):
         self.stats.reset(ids)
         self._read_sensors(ids)
         self.events.reset(ids, self.clearance_m[ids])  # a spawn pose in the event zone is no event
-        self.scan_stack[ids] = self._normalized_scan(self.ranges_m[ids])[:, None, :]
+        self.scan_history.fill(ids, self._normalized_scan(self.ranges_m[ids]))
+        self.last_command[ids] = 0.0
         _, self.remaining_m[ids] = self._follow(ids)
         self._write_privileged(np.unique(self.world_of_env[ids]))
 
@@ -307,6 +310,7 @@ class WarehouseNavBatch(ActionSpace):
             heading,
             robot.max_linear_speed_mps,
             robot.max_angular_speed_radps,
+            self.last_command,
         )
         self.subgoal_xy[:] = subgoal
         if ids is None:
@@ -328,7 +332,7 @@ class WarehouseNavBatch(ActionSpace):
 
     def observation(self) -> Observation:
         """The current observation of every environment (copies); ``privileged`` too when configured."""
-        obs = {"scan": self.scan_stack.copy(), "proprio": self.proprio.copy()}
+        obs = {"scan": self.scan_history.stack(), "proprio": self.proprio.copy()}
         if self.privileged is not None:
             obs[PRIVILEGED_GROUP] = self.privileged.copy()
         return obs
@@ -343,6 +347,7 @@ class WarehouseNavBatch(ActionSpace):
         v_cmd = np.clip(actions[:, 0], 0.0, self.robot.max_linear_speed_mps)
         w_cmd = np.clip(actions[:, 1], -self.robot.max_angular_speed_radps, self.robot.max_angular_speed_radps)
         wheels = self.drive.wheel_speeds(v_cmd, w_cmd)
+        self.last_command[:, 0], self.last_command[:, 1] = v_cmd, w_cmd
         collided = np.zeros(self.num_envs, dtype=bool)
         faulted = np.zeros(self.num_envs, dtype=bool)
         for world in self.worlds:
@@ -356,8 +361,7 @@ class WarehouseNavBatch(ActionSpace):
         prev_xy = self.xy.copy()
         self._read_sensors()
         scan = self._normalized_scan(self.ranges_m)
-        self.scan_stack[:, :-1] = self.scan_stack[:, 1:]
-        self.scan_stack[:, -1] = scan
+        self.scan_history.push(scan)
         self._write_privileged()
         near = self._near = self.monitor.update(self.ranges_m, self.speed, self.yaw_rate)
         prev_remaining = self.remaining_m.copy()
@@ -402,7 +406,7 @@ class WarehouseNavBatch(ActionSpace):
         }
         done = np.flatnonzero(terminated | truncated)
         if len(done):
-            info["final_obs"] = {"scan": self.scan_stack[done].copy(), "proprio": self.proprio[done].copy()}
+            info["final_obs"] = {"scan": self.scan_history.stack(done), "proprio": self.proprio[done].copy()}
             if self.privileged is not None:
                 info["final_obs"][PRIVILEGED_GROUP] = self.privileged[done].copy()
             info["done_ids"] = done

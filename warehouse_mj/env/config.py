@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 from warehouse_mj import validation
 from warehouse_mj.densities import DEFAULT_PEOPLE_BEHAVIOUR, DENSITIES, PEOPLE_BEHAVIOURS, people_attentive_fraction
 from warehouse_mj.errors import UserError
+from warehouse_mj.observation import ObservationSpec
 from warehouse_mj.presets import ENVIRONMENT, load_preset
 
 if TYPE_CHECKING:
@@ -60,6 +61,9 @@ class EnvConfig:
     # Also the "privileged" observation group (ground truth, warehouse_mj.privileged), for
     # critics and teachers in training only; off, the batch computes none of it.
     privileged: bool = False
+    # What the policy reads (warehouse_mj.observation.ObservationSpec: scan_stack,
+    # scan_spacing_steps, last_command); empty: the paper's observation.
+    observation: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_dict(cls, values: dict, source: str = "config") -> EnvConfig:
@@ -110,6 +114,7 @@ class EnvConfig:
         if not isinstance(self.privileged, bool):
             raise UserError(f"{source}: privileged must be true or false, got {self.privileged!r}")
         validation.non_negative(self.standing_speed_mps, "standing_speed_mps", source)
+        self.observation_spec(source)
         if self.people_behaviour not in PEOPLE_BEHAVIOURS:
             choices = ", ".join(PEOPLE_BEHAVIOURS)
             raise UserError(f"{source}: unknown people behaviour {self.people_behaviour!r}; choose one of {choices}")
@@ -121,6 +126,10 @@ class EnvConfig:
             raise UserError(f"{source}: unknown reward term {unknown[0]!r}; terms: {', '.join(DEFAULT_REWARD_WEIGHTS)}")
         for name, weight in self.reward_weights.items():
             validation.finite_number(weight, f"reward weight {name}", source)
+
+    def observation_spec(self, source: str = "config") -> ObservationSpec:
+        """What the policy reads: ``observation`` as an ``ObservationSpec`` (one-line UserError if bad)."""
+        return ObservationSpec.from_dict(self.observation, source)
 
     def people_config(self, source: str = "config") -> PeopleConfig:
         """The people's gait and attention: the defaults with ``people_settings`` applied."""

@@ -14,7 +14,6 @@ from dm_env import specs
 
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
-from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 
 
 class WarehouseNavDmEnv(dm_env.Environment):
@@ -49,9 +48,10 @@ class WarehouseNavDmEnv(dm_env.Environment):
     def observation_spec(self) -> dict[str, specs.Array]:
         """Scans in [0, 1] and the proprioceptive vector."""
         beams = self._batch.robot.lidar_beams
+        observation = self._batch.observation_spec
         return {
-            "scan": specs.BoundedArray((SCAN_STACK, beams), np.float32, 0.0, 1.0, name="scan"),
-            "proprio": specs.Array((PROPRIO_DIM,), np.float32, name="proprio"),
+            "scan": specs.BoundedArray((observation.scan_stack, beams), np.float32, 0.0, 1.0, name="scan"),
+            "proprio": specs.Array((observation.proprio_dim,), np.float32, name="proprio"),
         }
 
     def action_spec(self) -> specs.BoundedArray:

@@ -14,7 +14,6 @@ from gymnasium import spaces
 from warehouse_mj.env.batched import WarehouseNavBatch
 from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.env.gym_registration import GYM_ENV_ID
-from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
 
 ENV_ID = GYM_ENV_ID  # registered by ``import warehouse_mj`` (env/gym_registration.py)
 
@@ -38,10 +37,11 @@ class WarehouseNavEnv(gymnasium.Env):
         self._batch = WarehouseNavBatch(self.config, num_envs=1, auto_reset=False)
         robot = self._batch.robot
         beams = robot.lidar_beams
+        observation = self._batch.observation_spec
         self.observation_space = spaces.Dict(
             {
-                "scan": spaces.Box(0.0, 1.0, shape=(SCAN_STACK, beams), dtype=np.float32),
-                "proprio": spaces.Box(-np.inf, np.inf, shape=(PROPRIO_DIM,), dtype=np.float32),
+                "scan": spaces.Box(0.0, 1.0, shape=(observation.scan_stack, beams), dtype=np.float32),
+                "proprio": spaces.Box(-np.inf, np.inf, shape=(observation.proprio_dim,), dtype=np.float32),
             }
         )
         self.action_space = spaces.Box(

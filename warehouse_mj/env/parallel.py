@@ -34,15 +34,15 @@ from warehouse_mj.env.config import EnvConfig
 from warehouse_mj.errors import UserError
 from warehouse_mj.interface import ActionSpace, NavState, Observation, ObstacleTruth, PeopleAwareness, StepResult
 from warehouse_mj.nearmiss import NearMissConfig, NearMissState
-from warehouse_mj.observation import PROPRIO_DIM, SCAN_STACK
+from warehouse_mj.observation import ObservationSpec
 from warehouse_mj.privileged import PRIVILEGED_DIM, PRIVILEGED_GROUP
 from warehouse_mj.robot import load_robot_spec
 
 # per-environment arrays in the shared block, in order
 _FIELDS = (
     ("actions", (2,), np.float64),
-    ("scan", (SCAN_STACK, None), np.float32),
-    ("proprio", (PROPRIO_DIM,), np.float32),
+    ("scan", ("stack", "beams"), np.float32),
+    ("proprio", ("proprio",), np.float32),
     (PRIVILEGED_GROUP, (PRIVILEGED_DIM,), np.float32),  # written only when the config asks for it
     ("reward", (), np.float64),
     ("terminated", (), np.bool_),
@@ -50,11 +50,14 @@ _FIELDS = (
 )
 
 
-def _layout(num_envs: int, beams: int) -> tuple[dict[str, tuple[int, tuple[int, ...], np.dtype]], int]:
+def _layout(
+    num_envs: int, beams: int, observation: ObservationSpec
+) -> tuple[dict[str, tuple[int, tuple[int, ...], np.dtype]], int]:
     """Offsets, shapes and dtypes of the shared arrays, and the block's size in bytes."""
     out, offset = {}, 0
+    sizes = {"beams": beams, "stack": observation.scan_stack, "proprio": observation.proprio_dim}
     for name, shape, dtype in _FIELDS:
-        full = (num_envs, *(beams if s is None else s for s in shape))
+        full = (num_envs, *(sizes.get(s, s) for s in shape))
         dtype = np.dtype(dtype)
         offset = -(-offset // 8) * 8
         out[name] = (offset, full, dtype)
@@ -97,11 +100,11 @@ def _worker(
         env = WarehouseNavBatch(
             config.replace(threads=1), stop - start, auto_reset=False, env_offset=start, batch_envs=num_envs
         )
-        views = _views(shm.buf, _layout(num_envs, env.robot.lidar_beams)[0])
+        views = _views(shm.buf, _layout(num_envs, env.robot.lidar_beams, env.observation_spec)[0])
         rows = slice(start, stop)
 
         def publish(reward=None, terminated=None, truncated=None) -> None:
-            views["scan"][rows] = env.scan_stack
+            views["scan"][rows] = env.scan_history.stack()
             views["proprio"][rows] = env.proprio
             if env.privileged is not None:
                 views[PRIVILEGED_GROUP][rows] = env.privileged
@@ -169,7 +172,8 @@ class ParallelNavBatch(ActionSpace):
         workers = max(1, min(workers or os.cpu_count() or 1, num_envs))
         bounds = np.linspace(0, num_envs, workers + 1).round().astype(int)
         self._bounds = bounds  # worker w serves environments bounds[w]..bounds[w + 1] - 1
-        layout, size = _layout(num_envs, self.robot.lidar_beams)
+        self.observation_spec = config.observation_spec()
+        layout, size = _layout(num_envs, self.robot.lidar_beams, self.observation_spec)
         self._shm = shared_memory.SharedMemory(create=True, size=max(size, 1))
         self._views = _views(self._shm.buf, layout)
         self._groups = ("scan", "proprio", PRIVILEGED_GROUP) if config.privileged else ("scan", "proprio")

@@ -95,7 +95,8 @@ def _round(values: np.ndarray) -> list:
 
 def run_task(task: Task) -> list[dict]:
     """Run one task's episodes (in a worker process) in a fresh batch and return their records."""
-    from warehouse_mj.policies import load_policy, reads_privileged
+    from warehouse_mj.policies import env_config_for, load_policy, reads_privileged
+    from warehouse_mj.robot import load_robot_spec
 
     spec = task.spec
     first = task.episodes[0]
@@ -107,11 +108,11 @@ def run_task(task: Task) -> list[dict]:
         threads=1,
         privileged=reads_privileged(spec.policy),  # computed only for planners that read it: no episode changes
     )
-    config = episode_config(base, first, spec.seed)
     slots = min(spec.envs_per_worker, len(task.episodes))
+    policy = load_policy(spec.policy, slots, load_robot_spec(), 1.0 / base.control_hz)
+    config = episode_config(env_config_for(policy, base), first, spec.seed)  # a checkpoint's own observation
     env = WarehouseNavBatch(config, num_envs=slots, auto_reset=False)
     try:
-        policy = load_policy(spec.policy, slots, env.robot, env.control_period_s)
         return run_episodes(env, policy, spec, task.episodes)
     finally:
         env.close()

@@ -46,6 +46,7 @@ import cv2
 import numpy as np
 
 from warehouse_mj.interface import NavState
+from warehouse_mj.observation import PROPRIO_DIM
 from warehouse_mj.robot import RobotSpec
 
 # OpenCV's remap handles images and maps of fewer than SHRT_MAX rows and columns.
@@ -262,16 +263,30 @@ class DWAPolicy:
         self.prev_command[done] = 0.0
         self.has_prev[done] = False
 
+    def executed(self, commands: np.ndarray) -> None:
+        """The robot received ``commands`` (N, 2), not this planner's: its window and smoothness start there.
+
+        For a planner used as a teacher whose student drives (``warehouse_mj_train.distill``).
+        """
+        self.prev_command[:] = commands
+
     def act(self, obs: dict[str, np.ndarray], state: NavState | None = None) -> np.ndarray:
-        """(N, 2) commands [v (m/s), w (rad/s)] from {"scan": (N, 3, B), "proprio": (N, 4)}; ``state`` is unused."""
+        """(N, 2) commands [v (m/s), w (rad/s)] from {"scan": (N, stack, B), "proprio": (N, >= 4)}; ``state`` is unused.
+
+        DWA reads the newest scan and the first ``PROPRIO_DIM`` proprioceptive values (odometry and
+        subgoal); a wider observation's further values (the last command) are its own memory here.
+        """
         scan = np.asarray(obs["scan"])
         proprio = np.asarray(obs["proprio"], dtype=np.float64)
         n = self.num_envs
         beams = len(self._beam_dir)
-        if scan.ndim != 3 or scan.shape[0] != n or scan.shape[2] != beams or proprio.shape != (n, 4):
+        if scan.ndim != 3 or scan.shape[0] != n or scan.shape[2] != beams or proprio.ndim != 2:
             raise ValueError(
-                f"expected scan ({n}, stack, {beams}) and proprio ({n}, 4), got {scan.shape}, {proprio.shape}"
+                f"expected scan ({n}, stack, {beams}) and proprio ({n}, >= 4), got {scan.shape}, {proprio.shape}"
             )
+        if proprio.shape[0] != n or proprio.shape[1] < PROPRIO_DIM:
+            raise ValueError(f"expected proprio ({n}, >= {PROPRIO_DIM}), got {proprio.shape}")
+        proprio = proprio[:, :PROPRIO_DIM]
         command = self.plan(scan[:, -1], proprio)
         self.prev_command[:] = command
         self.has_prev[:] = True

@@ -1,0 +1,158 @@
+"""The teacher-student stage: DAgger from the ground-truth planner into the lidar actor, then PPO."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
+from warehouse_mj.robot import load_robot_spec
+from warehouse_mj_train import distill as distill_module
+from warehouse_mj_train import settings as run_settings
+from warehouse_mj_train.checkpoint import read_checkpoint
+from warehouse_mj_train.distill import (
+    LOG_FILE,
+    STUDENT_FILE,
+    Dataset,
+    DistillConfig,
+    fit,
+    imitation_loss,
+    normalized_commands,
+)
+from warehouse_mj_train.presets import load_training_preset
+from warehouse_mj_train.trainer import Trainer
+
+
+def _settings(**distill) -> dict:
+    settings = load_training_preset("near_miss_student", envs=4)
+    settings["env"].update(layout_preset="small", layout_seeds=[3])
+    settings.update(rollout_steps=8, torch_threads=1)
+    settings["ppo"]["num_mini_batches"] = 2
+    settings["distill"].update(rounds=1, steps_per_round=40, epochs=2, critic_warmup_iterations=1, **distill)
+    return run_settings.validate(settings, "test settings")
+
+
+def test_the_preset_distils_from_the_ground_truth_planner_so_the_environment_computes_it():
+    settings = load_training_preset("near_miss_student")
+    assert settings["distill"]["teacher"] == "privileged_dwa"
+    assert run_settings.env_config(settings).privileged
+    assert settings["obs_groups"]["actor"] == ["scan", "proprio"]  # the student reads what a robot has
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"rounds_": 2}, "unknown distill setting 'rounds_'"),
+        ({"teacher": "oracle"}, "distill.teacher must be a planner"),
+        ({"rounds": -1}, "distill.rounds must be an integer >= 0"),
+        ({"steps_per_round": 0}, "distill.steps_per_round must be an integer >= 1"),
+        ({"override_weight": 0}, "distill.override_weight must be a positive number"),
+        ({"finetune_std": "small"}, "distill.finetune_std must be a positive number"),
+    ],
+)
+def test_bad_distill_settings_are_refused_in_one_line(change, message):
+    settings = load_training_preset("near_miss_student")
+    settings["distill"].update(change)
+    with pytest.raises(UserError, match=message):
+        run_settings.validate(settings, "preset.yaml")
+    with pytest.raises(UserError, match="distill must be a mapping"):
+        DistillConfig.from_dict(None, "preset.yaml")
+
+
+def test_labels_map_the_action_box_onto_the_range_of_tanh():
+    low, high = np.array([0.0, -2.0]), np.array([1.5, 2.0])
+    commands = np.array([[0.0, -2.0], [1.5, 2.0], [0.75, 0.0], [2.0, 0.0]])  # the last is past the box
+    np.testing.assert_allclose(normalized_commands(commands, low, high), [[-1, -1], [1, 1], [0, 0], [1, 0]])
+
+
+class _Linear(torch.nn.Module):
+    """A stand-in actor: tanh of its output is what it predicts."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.layer = torch.nn.Linear(4, 2)
+
+    def forward(self, batch: TensorDict) -> torch.Tensor:
+        return self.layer(batch["proprio"])
+
+
+def test_the_loss_weighs_overridden_samples_as_configured():
+    actor = _Linear()
+    batch = TensorDict({"proprio": torch.randn(3, 4)}, batch_size=[3])
+    target = torch.zeros(3, 2)
+    weight = torch.tensor([1.0, 1.0, 5.0])
+    with torch.no_grad():
+        squared = (torch.tanh(actor(batch)) ** 2).sum(dim=1)
+    expected = (squared[0] + squared[1] + 5.0 * squared[2]) / 7.0
+    assert float(imitation_loss(actor, batch, target, weight).detach()) == pytest.approx(float(expected), rel=1e-6)
+
+
+def test_fitting_learns_the_labels():
+    rng = np.random.default_rng(0)
+    data = Dataset(4096, (1, 8), 4)
+    proprio = rng.normal(size=(4096, 4)).astype(np.float32)
+    target = np.tanh(proprio[:, :2] @ np.array([[0.8, -0.3], [0.2, 0.5]], dtype=np.float32))
+    data.add(np.zeros((4096, 1, 8)), proprio, target, np.ones(4096, dtype=np.float32))
+    actor = _Linear()
+    optimizer = torch.optim.Adam(actor.parameters(), lr=0.02)
+    cfg = DistillConfig(epochs=1, batch_size=256)
+    first = fit(actor, optimizer, data, cfg, torch.Generator().manual_seed(0))
+    last = fit(actor, optimizer, data, DistillConfig(epochs=20, batch_size=256), torch.Generator().manual_seed(1))
+    assert last < 0.05 * first and last < 1e-3
+
+
+def test_a_teacher_whose_student_drove_ramps_from_the_student_s_command():
+    robot = load_robot_spec()
+    teacher = PrivilegedDWAPolicy(robot, 2, 0.1)
+    teacher.executed(np.array([[0.3, 0.1], [1.2, -0.4]]))
+    np.testing.assert_array_equal(teacher.dwa.prev_command, [[0.3, 0.1], [1.2, -0.4]])
+
+
+def test_the_stage_distils_saves_the_student_and_ppo_starts_from_it(tmp_path, monkeypatch):
+    settings = _settings()
+    run = tmp_path / "run"
+    trainer = Trainer(settings, run)
+    try:
+        untrained = {k: v.clone() for k, v in trainer.alg.actor.state_dict().items()}
+        trainer.student()
+        student = {k: v.clone() for k, v in trainer.alg.actor.state_dict().items()}
+        assert any(not torch.equal(untrained[k], student[k]) for k in student)
+        std = trainer.alg.actor.distribution.std_param if hasattr(trainer.alg.actor.distribution, "std_param") else None
+        log_std = trainer.alg.actor.distribution.log_std_param
+        assert std is None and float(log_std.detach().exp().mean()) == pytest.approx(0.2)
+        # the critic's warm-up: iteration 0 leaves the actor as distilled and trains the critic
+        critic_before = {k: v.clone() for k, v in trainer.alg.critic.state_dict().items()}
+        trainer.alg.train_mode()
+        trainer.iteration(0)
+        after = trainer.alg.actor.state_dict()
+        assert all(torch.equal(after[k], student[k]) for k in student if "normalizer" not in k)
+        assert any(not torch.equal(critic_before[k], v) for k, v in trainer.alg.critic.state_dict().items())
+        trainer.iteration(1)  # after it, PPO moves the actor
+        assert any(not torch.equal(trainer.alg.actor.state_dict()[k], student[k]) for k in student)
+    finally:
+        trainer.close()
+    rounds = json.loads((run / LOG_FILE).read_text())
+    assert [r["driver"] for r in rounds] == ["teacher", "student"]
+    assert rounds[1]["samples"] == 2 * rounds[0]["samples"] == 2 * 40 * 4
+    loaded, meta = read_checkpoint(run / STUDENT_FILE)
+    assert meta["extra"]["stage"] == "distilled"
+    for key, value in student.items():
+        torch.testing.assert_close(loaded["actor_state_dict"][key], value)
+
+    # resumed before any PPO checkpoint: the student is loaded, not distilled again
+    def refuse(*args, **kwargs):
+        raise AssertionError("distilled twice")
+
+    monkeypatch.setattr(distill_module, "distill", refuse)
+    trainer = Trainer(settings, run, resume=True)
+    try:
+        trainer.student()
+        for key, value in student.items():
+            torch.testing.assert_close(trainer.alg.actor.state_dict()[key], value)
+    finally:
+        trainer.close()
