@@ -19,6 +19,8 @@ from warehouse_mj_train.settings import rsl_rl_config
         ("reward_shaped", "off", 0.5),
         ("near_miss_day_shift", "step", 0.0),
         ("near_miss_night_shift", "step", 0.0),
+        ("near_miss_student", "step", 0.0),
+        ("binary_student", "off", 0.0),
     ],
 )
 def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
@@ -41,6 +43,16 @@ def test_the_presets_differ_only_in_the_near_miss_term():
     for key in ("env", "envs", "rollout_steps", "iterations", "ppo", "actor", "critic"):
         assert near_miss[key] == binary[key] == gae[key], key
     assert {**gae["near_miss_advantage"], "mode": "step"} == near_miss["near_miss_advantage"]
+
+
+def test_the_student_ablation_differs_only_in_the_near_miss_term():
+    near_miss, binary = (
+        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in ("near_miss_student", "binary_student")
+    )
+    assert set(near_miss) == set(binary)
+    for key in set(near_miss) - {"description", "near_miss_advantage"}:
+        assert near_miss[key] == binary[key], key
+    assert binary["near_miss_advantage"]["lambda_schedule"]["lambda_max"] == 0.0
 
 
 def test_the_operator_presets_differ_from_near_miss_only_in_the_near_miss_preset():
