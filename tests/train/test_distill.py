@@ -124,7 +124,8 @@ def test_the_stage_distils_saves_the_student_and_ppo_starts_from_it(tmp_path, mo
         assert any(not torch.equal(untrained[k], student[k]) for k in student)
         std = trainer.alg.actor.distribution.std_param if hasattr(trainer.alg.actor.distribution, "std_param") else None
         log_std = trainer.alg.actor.distribution.log_std_param
-        assert std is None and float(log_std.detach().exp().mean()) == pytest.approx(0.2)
+        assert std is None
+        assert float(log_std.detach().exp().mean()) == pytest.approx(settings["distill"]["finetune_std"])
         # the critic's warm-up: iteration 0 leaves the actor as distilled and trains the critic
         critic_before = {k: v.clone() for k, v in trainer.alg.critic.state_dict().items()}
         trainer.alg.train_mode()
