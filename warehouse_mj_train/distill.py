@@ -53,15 +53,16 @@ LOG_FILE = "distill.json"  # per round: who drove, their outcomes, the loss, the
 class DistillConfig:
     """The distillation stage's settings (see the module docstring)."""
 
+    # the defaults are the recipe measured in results/issue22/student.md (near_miss_student)
     teacher: str = "privileged_dwa"
-    rounds: int = 4
+    rounds: int = 10
     steps_per_round: int = 800
-    epochs: int = 4
-    batch_size: int = 2048
+    epochs: int = 6
+    batch_size: int = 512
     learning_rate: float = 1e-3
     override_weight: float = 5.0
-    finetune_std: float = 0.2
-    critic_warmup_iterations: int = 30
+    finetune_std: float = 0.1
+    critic_warmup_iterations: int = 50
 
     @classmethod
     def from_dict(cls, values: Any, source: str) -> DistillConfig:

@@ -33,7 +33,7 @@ from warehouse_mj.deploy.graph import ACTION_OUTPUT, META_KEY
 from warehouse_mj.deploy.spec import DEPLOY_KEY, DeploySpec
 from warehouse_mj.errors import UserError
 from warehouse_mj.fileio import write_bytes_atomic
-from warehouse_mj.observation import SCAN_STACK, ObservationSpec
+from warehouse_mj.observation import ObservationSpec
 
 if TYPE_CHECKING:
     from warehouse_mj.robot import RobotSpec
@@ -149,11 +149,10 @@ def _deploy_spec(robot: RobotSpec, meta: Mapping[str, Any], checkpoint_path: Pat
     """The robot's deploy block, after checking that the checkpoint's observation is the one it makes."""
     shapes = {g: [int(d) for d in s] for g, s in meta["obs_shapes"].items()}
     scan_shape = shapes.get("scan", [])
-    recorded = (meta.get("extra") or {}).get("observation")  # checkpoints before it: the paper's observation
-    stack = scan_shape[0] if len(scan_shape) == 2 and recorded is None else None
-    observation = ObservationSpec.from_dict(
-        recorded if recorded is not None else {"scan_stack": stack or SCAN_STACK}, f"{checkpoint_path}: metadata"
-    )
+    recorded = (meta.get("extra") or {}).get("observation")
+    if recorded is None:  # checkpoints before it: the paper's observation, at the actor's own stack depth
+        recorded = {"scan_stack": scan_shape[0]} if len(scan_shape) == 2 and scan_shape[0] > 0 else {}
+    observation = ObservationSpec.from_dict(recorded, f"{checkpoint_path}: metadata")
     expected = {"scan": [observation.scan_stack, robot.lidar_beams], "proprio": [observation.proprio_dim]}
     if shapes != expected:
         raise UserError(

@@ -173,10 +173,13 @@ def reads_privileged(settings: Mapping[str, Any]) -> bool:
     from warehouse_mj.policies import reads_privileged as planner_reads_privileged
 
     groups = settings.get("obs_groups", DEFAULT_OBS_GROUPS)
-    teacher = (settings.get("distill") or {}).get("teacher", "privileged_dwa") if "distill" in settings else None
-    return any(PRIVILEGED_GROUP in names for names in groups.values()) or (
-        teacher is not None and planner_reads_privileged(teacher)
-    )
+    if any(PRIVILEGED_GROUP in names for names in groups.values()):
+        return True
+    if "distill" not in settings:
+        return False
+    from warehouse_mj_train.distill import DistillConfig
+
+    return planner_reads_privileged(DistillConfig.from_dict(settings["distill"], "distill").teacher)
 
 
 def check_step_size(ppo: Mapping[str, Any], source: str) -> None:

@@ -175,9 +175,10 @@ class Trainer:
                 alg.compute_returns(obs)
         finally:
             torch.set_num_threads(self.settings["torch_threads"])
-        warming_up = self.distill_cfg is not None and index < self.distill_cfg.critic_warmup_iterations
-        for parameter in alg.actor.parameters():  # a distilled actor waits for the critic to learn its values
-            parameter.requires_grad_(not warming_up)
+        if self.distill_cfg is not None:  # a distilled actor waits for the critic to learn its values
+            warming_up = index < self.distill_cfg.critic_warmup_iterations
+            for parameter in alg.actor.parameters():
+                parameter.requires_grad_(not warming_up)
         losses = alg.update()
         update_s = time.perf_counter() - start
         self.episodes_started += len(finished)
