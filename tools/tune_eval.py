@@ -8,6 +8,10 @@ JSON lines: success, collision (split by what was hit), near-misses per episode,
 
     .venv/bin/python tools/tune_eval.py POLICY [--episodes 200] [--density high] [--people mixed]
         [--layout-seeds 0 1 2 3] [--seed 1000] [--randomization nominal] [--workers 2]
+        [--records runs/tune/dwa.jsonl]
+
+``--records`` also writes every episode's record (the evaluation's own, collisions with their
+visibility), to read a policy's failures on the training layouts rather than on the evaluation set.
 """
 
 from __future__ import annotations
@@ -16,31 +20,39 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.evaluation.episode_set import EvalEpisode
+from warehouse_mj.evaluation.episode_set import EPISODE_SET_VERSION, EvalEpisode
 from warehouse_mj.evaluation.metrics import summarize
 from warehouse_mj.evaluation.runner import TASK_EPISODES, EvalSpec, Task, task_records
+from warehouse_mj.fileio import write_text_atomic
 
 
 def training_layout_tasks(spec: EvalSpec, layout_seeds: list[int]) -> list[Task]:
-    """Episode k of the set runs on training layout k mod L as that layout's episode k // L."""
+    """Episode k of the set runs on training layout k mod L with episode index k, as in the evaluation set.
+
+    The index is unique in the set, so every episode draws its own start, goal and traffic. (As
+    layout k mod L's episode k // L, before the harness's ``episode_set_version`` 2, the training
+    layouts, which differ by small offsets, replayed one scenario L times: 200 episodes were 50.)
+    """
     tasks = []
     for density in spec.densities:
         by_layout: dict[int, list[EvalEpisode]] = {}
         for k in range(spec.episodes):
             seed = layout_seeds[k % len(layout_seeds)]
-            by_layout.setdefault(seed, []).append(EvalEpisode(k, density, seed, k // len(layout_seeds)))
+            by_layout.setdefault(seed, []).append(EvalEpisode(k, density, seed, k))
         for episodes in by_layout.values():
             for start in range(0, len(episodes), TASK_EPISODES):
                 tasks.append(Task(spec, tuple(episodes[start : start + TASK_EPISODES])))
     return tasks
 
 
-def tuning_row(policy: str, harness: dict, workers: int) -> dict:
+def tuning_row(policy: str, harness: dict, workers: int, records_path: str | None = None) -> dict:
     """The harness's one summary row for ``policy`` (dwa, .pt or .onnx), reduced to the tuning figures.
 
-    ``harness`` holds episodes, density, people, randomization, layout_seeds and seed: the keys
+    ``harness`` holds episodes, density, people, randomization, layout_seeds, seed and the
+    episode_set_version: the keys
     ``tools/select_checkpoint.py`` records beside its figures so that a resumed sweep can tell
     whether they still apply.
     """
@@ -53,7 +65,10 @@ def tuning_row(policy: str, harness: dict, workers: int) -> dict:
         people=harness["people"],
     )
     tasks = training_layout_tasks(spec, harness["layout_seeds"])
-    (row,) = summarize(list(task_records(tasks, workers, harness["episodes"], False)))
+    records = sorted(task_records(tasks, workers, harness["episodes"], False), key=lambda r: r["episode"])
+    if records_path is not None:
+        write_text_atomic(Path(records_path), "".join(json.dumps(r) + "\n" for r in records))
+    (row,) = summarize(records)
     return {
         "success_rate": row["success_rate"],
         "collision_rate": row["collision_rate"],
@@ -89,12 +104,14 @@ def harness_of(args: argparse.Namespace) -> dict:
     if any(seed >= 1_000_000 for seed in args.layout_seeds):
         raise UserError("layout seeds from 1,000,000 are the evaluation set's: tune on training layouts")
     keys = ("episodes", "density", "people", "randomization", "layout_seeds", "seed")
-    return {key: getattr(args, key) for key in keys}
+    # the numbering too: figures measured under another are re-measured (select_checkpoint's resume)
+    return {**{key: getattr(args, key) for key in keys}, "episode_set_version": EPISODE_SET_VERSION}
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("policy")
+    parser.add_argument("--records", help="also write every episode's record to this JSON-lines file")
     add_harness_arguments(parser, workers=2)
     args = parser.parse_args()
     try:
@@ -103,7 +120,7 @@ def main() -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     start = time.perf_counter()
-    row = tuning_row(args.policy, harness, args.workers)
+    row = tuning_row(args.policy, harness, args.workers, args.records)
     out = {"policy": args.policy, "people": args.people, "density": args.density, "episodes": args.episodes}
     out.update(row)
     out["wall_s"] = round(time.perf_counter() - start, 1)
