@@ -396,3 +396,14 @@ def test_generic_policy_file_names_take_their_folder_name():
     assert name("training/policies/binary/policy.onnx") == "binary"
     assert name("training/policies/binary/checkpoint.pt") == "binary"
     assert name("my_policy.onnx") == "my_policy"
+
+
+def test_the_fingerprint_of_privileged_dwa_follows_its_settings(monkeypatch):
+    """Records of an older ground-truth planner are not resumed into a newer one's table."""
+    from warehouse_mj.planners import privileged_dwa
+
+    base = runner.run_fingerprint(_spec("privileged_dwa"))
+    assert base != runner.run_fingerprint(_spec("dwa"))
+    changed = dataclasses.replace(privileged_dwa.PrivilegedDWAConfig(), escape_drive_s=0.5)
+    monkeypatch.setattr(privileged_dwa, "PrivilegedDWAConfig", lambda: changed)
+    assert runner.run_fingerprint(_spec("privileged_dwa")) != base

@@ -73,6 +73,63 @@ def test_an_agv_whose_track_turns_into_the_robot_s_lane_is_seen_coming():
     assert not straight.last_conflict[0]
 
 
+def _person(obs: dict, slot: int, x: float, y: float, vx: float, vy: float) -> None:
+    """A person in the privileged group (robot frame, m and m/s)."""
+    row = obs["privileged"][0]
+    for name, value in (("x_m", x), ("y_m", y), ("vx_mps", vx), ("vy_mps", vy), ("present", 1.0)):
+        row[FIELD[f"person{slot}_{name}"]] = value
+
+
+def test_a_standing_robot_turns_away_from_a_walker_coming_head_on_instead_of_waiting_to_be_hit():
+    robot = load_robot_spec()
+    obs = _obs(speed_fraction=0.0)
+    _person(obs, 0, x=2.5, y=0.0, vx=-1.2, vy=0.0)  # a distracted walker, 2 s from contact
+    planner = PrivilegedDWAPolicy(robot, 1, 0.1)
+    command = planner.act(obs)
+    assert planner.last_conflict[0]
+    # the first turn-around escape: turning in place at the top rate, to drive away once turned
+    np.testing.assert_allclose(command[0], [0.0, robot.max_angular_speed_radps])
+    # without escapes judged as short moves (the old planner) every forward escape meets the
+    # walker, and the robot stands in their path
+    old = PrivilegedDWAConfig(escape_drive_s=0.0, turnaround_angles_rad=())
+    np.testing.assert_allclose(PrivilegedDWAPolicy(robot, 1, 0.1, old).act(obs)[0], [0.0, 0.0])
+
+
+def test_turn_around_escapes_turn_through_their_angle_then_drive_then_stop():
+    robot = load_robot_spec()
+    config = PrivilegedDWAConfig(turnaround_angles_rad=(np.pi / 2, -np.pi), escape_drive_s=1.0)
+    planner = PrivilegedDWAPolicy(robot, 2, 0.1, config)
+    v, w = planner.turnaround_schedules(2)
+    assert v.shape == w.shape == (len(planner.times_s), 2, 2)
+    np.testing.assert_allclose(
+        w.sum(axis=0)[0] * config.step_s, [np.pi / 2, -np.pi], atol=robot.max_angular_speed_radps * 0.05
+    )
+    assert np.all((v == 0) | (w == 0))  # turning and driving never overlap
+    np.testing.assert_allclose(v.sum(axis=0)[0] * config.step_s, max(config.escape_speeds_mps) * 1.0)
+    headings: list[np.ndarray] = []
+    path = planner.robot_paths(np.zeros(2), v, w, headings=headings)
+    np.testing.assert_allclose(headings[-1][0], [np.pi / 2, -np.pi], atol=0.1)
+    assert abs(path[-1, 0, 0] - path[-2, 0, 0]) < 1e-9  # stopped at the end
+    assert path[-1, 0, 0].imag > 0.5 and path[-1, 0, 1].real < -0.5  # away to the left, and back
+
+
+def test_a_schedule_that_holds_one_command_drives_the_constant_command_s_path():
+    robot = load_robot_spec()
+    planner = PrivilegedDWAPolicy(robot, 3, 0.1)
+    v = np.array([[1.0, 0.5], [0.2, 0.0], [1.4, 0.3]])
+    w = np.array([[0.0, 1.0], [-0.5, 2.0], [0.1, -0.3]])
+    v0 = np.array([0.0, 0.5, 1.2])
+    steps = len(planner.times_s)
+    constant = planner.robot_paths(v0, v, w)
+    np.testing.assert_allclose(
+        planner.robot_paths(v0, np.repeat(v[None], steps, 0), np.repeat(w[None], steps, 0)), constant
+    )
+    braked = planner.robot_paths(v0, v, w, brake_after_steps=10)
+    np.testing.assert_allclose(braked[:10], constant[:10])
+    np.testing.assert_allclose(braked[-1], braked[-2])  # stopped within the horizon
+    assert np.all(np.abs(braked[-1]) <= np.abs(constant[-1]) + 1e-9)
+
+
 def test_it_refuses_an_observation_without_the_privileged_group():
     planner = PrivilegedDWAPolicy(load_robot_spec(), 1, 0.1)
     obs = _obs()

@@ -470,6 +470,15 @@ class DWAPolicy:
         pos, rot = arc_poses(np.asarray(v_mps, dtype=float), np.asarray(w_radps, dtype=float), self.times_s)
         return self._clearance_m(distance_px, pos, rot)
 
+    def path_clearance_m(self, scan: np.ndarray, pos_m: np.ndarray, rot: np.ndarray) -> np.ndarray:
+        """(T, N, S) footprint clearances (m) at any poses: positions and heading phasors (T, N, S), robot frame.
+
+        From the newest normalised scans (N, B), like ``trajectory_clearance_m`` for paths that are
+        not constant arcs (a planner's drive-then-brake escapes).
+        """
+        distance_px = self._obstacle_distances_px(np.asarray(scan))
+        return self._clearance_m(distance_px, pos_m.astype(np.complex64), rot.astype(np.complex64))
+
     def plan(self, scan: np.ndarray, proprio: np.ndarray) -> np.ndarray:
         """(N, 2) commands from the newest normalised scans (N, B) and proprio (N, 4)."""
         cfg = self.config

@@ -11,9 +11,12 @@ Each control step, for every environment at once:
    lidar, as it would alone.
 2. Alternatives: the same arc slower (``slow_fractions``), the command turned harder either way
    (``turn_offsets_radps``, at full and half speed), braking while turning as DWA wanted, braking
-   straight, and escapes at fixed speeds and turn rates (``escape_speeds_mps`` x
-   ``escape_turns_radps``) for a robot standing where a person or AGV will walk or drive into it
-   (it cannot reverse). The proposal is first, then in that order.
+   straight, and escapes for a robot standing where a person or AGV will walk or drive into it
+   (it cannot reverse): forward at fixed speeds and turn rates (``escape_speeds_mps`` x
+   ``escape_turns_radps``), then turn-arounds (turn in place through ``turnaround_angles_rad``,
+   drive away straight). Escapes are a short move, driven for ``escape_drive_s`` and then braked
+   straight, and are judged along that path, not as a command held over the horizon. The
+   proposal is first, then in that order.
 3. Each is rolled out for ``horizon_s`` with the robot's speed ramping to the command at its
    acceleration and deceleration limits (RobotSpec, from the MJCF), while every person of the
    privileged group moves on at its current velocity and every AGV along its track (the group's
@@ -26,6 +29,12 @@ Each control step, for every environment at once:
    dodging an AGV does not scrape a rack.
 4. The first candidate without a conflict is commanded; if every one conflicts, the one whose
    conflict comes latest (ties: the larger least gap over the horizon, then the earlier candidate).
+
+Measured on the training layouts (400 independent episodes, high density, ``tools/tune_eval.py``):
+judging escapes as short moves and adding turn-arounds took collisions from 14.25% to 11.75%
+(success 79.25% to 80.0%, timeouts 6.5% to 8.25%; DWA 71.75 / 25.5 / 2.75). On 200 episodes, a
+widening circle for a walker's diffusing heading, a check that every moving candidate leaves a
+safe stop, and trusting attentive people who noticed the robot did not help, and are not here.
 
 This is the planner the method issue's probe described (DWA's command checked against people and
 AGVs predicted 3.5 s ahead, with slower and turning alternatives); its settings are defaults, not
@@ -60,10 +69,20 @@ class PrivilegedDWAConfig:
     escape_speeds_mps: tuple[float, ...] = (0.5, 1.0)  # escapes, tried after braking: these speeds ...
     escape_turns_radps: tuple[float, ...] = (0.0, 1.0, -1.0)  # ... at these turn rates
     agv_along_track: bool = True  # AGVs predicted along their tracks (else at constant velocity)
+    # Escapes are judged as what they are, a short move out of the way: driven this long, then
+    # braked straight, and checked against people, AGVs and the lidar's obstacles along that path
+    # (0: as constant commands over the whole horizon, which forbids every escape toward a rack
+    # farther than the horizon's travel).
+    escape_drive_s: float = 1.0
+    # Turn-around escapes (with escape_drive_s > 0): turn in place through each angle (rad,
+    # positive to the left), then drive away straight (see turnaround_schedules); () for none.
+    turnaround_angles_rad: tuple[float, ...] = (0.5 * math.pi, -0.5 * math.pi, math.pi)
 
     def __post_init__(self) -> None:
         if not (self.horizon_s > 0 and self.step_s > 0 and self.margin_m >= 0):
             raise ValueError("PrivilegedDWAConfig: horizon_s and step_s must be positive, margin_m >= 0")
+        if self.escape_drive_s < 0:
+            raise ValueError("PrivilegedDWAConfig.escape_drive_s must be >= 0")
         if not all(0.0 < f < 1.0 for f in self.slow_fractions):
             raise ValueError("PrivilegedDWAConfig.slow_fractions must lie in (0, 1)")
 
@@ -106,6 +125,7 @@ class PrivilegedDWAPolicy:
         radii = [people.radius_m] * PEOPLE_SLOTS + [0.5 * math.hypot(agvs.length_m, agvs.width_m)] * AGV_SLOTS
         self.reach_m = self.robot_radius_m + np.array(radii) + cfg.margin_m  # (J,) centre distance of a conflict
         self.times_s = cfg.step_s * np.arange(1, max(1, round(cfg.horizon_s / cfg.step_s)) + 1)
+        self.escape_steps = round(cfg.escape_drive_s / cfg.step_s)
         # the AGVs' way between their predicted positions (0 s, then AGV_AHEAD_S): segment and
         # fraction of each prediction time; past the last one the last segment runs on
         knots_s = np.array([0.0, *AGV_AHEAD_S])
@@ -147,18 +167,60 @@ class PrivilegedDWAPolicy:
         v_all = np.minimum(v_all, np.maximum(v_max - np.abs(w_all) * 0.5 * self.robot.track_width_m, 0.0))
         return v_all, w_all
 
-    def robot_paths(self, v0_mps: np.ndarray, v_mps: np.ndarray, w_radps: np.ndarray) -> np.ndarray:
-        """(T, N, C) complex robot positions in the robot frame: speed ramping from ``v0`` to each command."""
+    def robot_paths(
+        self,
+        v0_mps: np.ndarray,
+        v_mps: np.ndarray,
+        w_radps: np.ndarray,
+        brake_after_steps: int | None = None,
+        headings: list[np.ndarray] | None = None,
+    ) -> np.ndarray:
+        """(T, N, C) complex robot positions in the robot frame: speed ramping from ``v0`` to each command.
+
+        With ``brake_after_steps`` the command holds for that many steps, then the robot brakes
+        straight to a stop (an escape's path). ``v_mps`` and ``w_radps`` may also be (T, N, C) schedules: the
+        command of each step. A list passed as ``headings`` receives the heading (rad) of each step.
+        """
+        steps = len(self.times_s)
+        v_target = np.broadcast_to(v_mps, (steps, *np.shape(v_mps)[-2:])).copy()
+        w_target = np.broadcast_to(w_radps, (steps, *np.shape(w_radps)[-2:])).copy()
+        if brake_after_steps is not None:
+            v_target[brake_after_steps:] = 0.0
+            w_target[brake_after_steps:] = 0.0
         dt = self.config.step_s
         accel, decel = self.robot.max_accel_mps2 * dt, self.robot.max_decel_mps2 * dt
-        speed = np.broadcast_to(v0_mps[:, None], v_mps.shape).astype(float)
-        position = np.zeros(v_mps.shape, dtype=complex)
-        out = np.empty((len(self.times_s), *v_mps.shape), dtype=complex)
-        for k, t in enumerate(self.times_s):
-            speed = speed + np.clip(v_mps - speed, -decel, accel)
-            position = position + speed * dt * np.exp(1j * w_radps * (t - 0.5 * dt))
+        speed = np.broadcast_to(v0_mps[:, None], v_target.shape[1:]).astype(float)
+        heading = np.zeros(v_target.shape[1:])
+        position = np.zeros(v_target.shape[1:], dtype=complex)
+        out = np.empty(v_target.shape, dtype=complex)
+        for k in range(steps):
+            speed = speed + np.clip(v_target[k] - speed, -decel, accel)
+            position = position + speed * dt * np.exp(1j * (heading + 0.5 * dt * w_target[k]))
+            heading = heading + dt * w_target[k]
             out[k] = position
+            if headings is not None:
+                headings.append(heading)
         return out
+
+    def turnaround_schedules(self, num_envs: int) -> tuple[np.ndarray, np.ndarray]:
+        """(T, N, E) v and w of the turn-around escapes: turn in place, drive straight, brake.
+
+        One per ``turnaround_angles_rad``: a turn at the top turn rate through that angle (the
+        wheels allow it standing), then ``escape_speeds_mps``'s fastest for ``escape_drive_s``, then a
+        stop. A robot that cannot reverse leaves a walker's path or an AGV's lane this way; the
+        forward escapes' arcs cannot, when the threat comes from ahead.
+        """
+        cfg = self.config
+        steps, w_max = len(self.times_s), self.robot.max_angular_speed_radps
+        speed = max(cfg.escape_speeds_mps, default=0.0)
+        v = np.zeros((steps, len(cfg.turnaround_angles_rad)))
+        w = np.zeros_like(v)
+        for e, angle in enumerate(cfg.turnaround_angles_rad):
+            turn_steps = max(1, round(abs(angle) / w_max / cfg.step_s))
+            w[:turn_steps, e] = math.copysign(w_max, angle)
+            v[turn_steps : turn_steps + self.escape_steps, e] = speed
+        # the drive's own clip does not bind: turning and driving never overlap
+        return np.repeat(v[:, None], num_envs, axis=1), np.repeat(w[:, None], num_envs, axis=1)
 
     def conflicts(self, privileged: np.ndarray, paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, C) time of the first conflict (inf: none) and the least gap (m) over the horizon."""
@@ -178,6 +240,22 @@ class PrivilegedDWAPolicy:
         first = np.where(hit.any(axis=0), self.times_s[np.argmax(hit, axis=0)], np.inf)
         return first, gap.min(axis=0)
 
+    def judge_path(
+        self,
+        privileged: np.ndarray,
+        scan: np.ndarray,
+        v0_mps: np.ndarray,
+        v_mps: np.ndarray,
+        w_radps: np.ndarray,
+        brake_after_steps: int | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(N, C) first conflict time, least gap (m) and least lidar clearance (m) of commands or schedules."""
+        headings: list[np.ndarray] = []
+        path = self.robot_paths(v0_mps, v_mps, w_radps, brake_after_steps, headings)
+        first, least_gap = self.conflicts(privileged, path)
+        clearance = self.dwa.path_clearance_m(scan, path, np.exp(1j * np.array(headings))).min(axis=0)
+        return first, least_gap, clearance
+
     def act(self, obs: dict[str, np.ndarray], state: NavState | None = None) -> np.ndarray:
         """(N, 2) commands from the lidar, odometry, subgoal and the privileged group."""
         if PRIVILEGED_GROUP not in obs:
@@ -187,11 +265,23 @@ class PrivilegedDWAPolicy:
         v0, _ = self.dwa.plausible_odometry(proprio[:, 0] * self.dwa.v_max_mps, proprio[:, 1] * self.dwa.w_max_radps)
         proposal = self.dwa.act(obs, state)
         v, w = self.candidates(proposal)
-        first, least_gap = self.conflicts(
-            np.asarray(obs[PRIVILEGED_GROUP], dtype=np.float64), self.robot_paths(v0, v, w)
-        )
+        privileged = np.asarray(obs[PRIVILEGED_GROUP], dtype=np.float64)
+        first, least_gap = self.conflicts(privileged, self.robot_paths(v0, v, w))
         # alternatives keep out of DWA's own margin of the lidar's obstacles (the proposal passed DWA itself)
-        clearance = self.dwa.trajectory_clearance_m(np.asarray(obs["scan"])[:, -1], v, w).min(axis=0)
+        scan = np.asarray(obs["scan"])[:, -1]
+        clearance = self.dwa.trajectory_clearance_m(scan, v, w).min(axis=0)
+        if self.escape_steps > 0:  # escapes: a short drive, then a stop
+            escapes = slice(self.brake_index + 1, v.shape[1])
+            first[:, escapes], least_gap[:, escapes], clearance[:, escapes] = self.judge_path(
+                privileged, scan, v0, v[:, escapes], w[:, escapes], self.escape_steps
+            )
+            if self.config.turnaround_angles_rad:
+                v_turn, w_turn = self.turnaround_schedules(len(v))
+                judged = self.judge_path(privileged, scan, v0, v_turn, w_turn)
+                v, w = np.concatenate([v, v_turn[0]], axis=1), np.concatenate([w, w_turn[0]], axis=1)
+                first, least_gap, clearance = (
+                    np.concatenate(pair, axis=1) for pair in zip((first, least_gap, clearance), judged, strict=True)
+                )
         static_ok = clearance >= self.dwa.margin_m(v, w)
         static_ok[:, 0] = True
         static_ok[:, self.brake_index] = True  # braking straight is always allowed
