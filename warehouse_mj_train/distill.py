@@ -22,12 +22,13 @@ mapped to [-1, 1] per command (``squash_actions`` inverted linearly), so a braki
 the box's edge) is a target the network can approach without an infinite pre-tanh value.
 
 Settings (``distill`` in a preset; every key optional): ``teacher`` (a planner name,
-``privileged_dwa``), ``rounds`` (DAgger rounds after round 0), ``steps_per_round`` (control steps
-per environment per round), ``epochs`` (passes over the whole set after each round),
-``batch_size``, ``learning_rate``, ``override_weight``, ``finetune_std`` (the actor's Gaussian std
-when PPO takes over: exploration around the imitation rather than the preset's initial 0.6) and
-``critic_warmup_iterations`` (PPO iterations in which only the critic learns: a fresh critic's
-advantages would otherwise pull the student away from what it imitated).
+``privileged_dwa``), ``teacher_settings`` (privileged_dwa's config fields for this recipe),
+``rounds`` (DAgger rounds after round 0), ``steps_per_round`` (control steps per environment per
+round), ``epochs`` (passes over the whole set after each round), ``batch_size``, ``learning_rate``,
+``override_weight``, ``finetune_std`` (the actor's Gaussian std when PPO takes over: exploration
+around the imitation rather than the preset's initial 0.6) and ``critic_warmup_iterations`` (PPO
+iterations in which only the critic learns: a fresh critic's advantages would otherwise pull the
+student away from what it imitated).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -55,6 +56,9 @@ class DistillConfig:
 
     # the defaults are the recipe measured in results/issue22/student.md (near_miss_student)
     teacher: str = "privileged_dwa"
+    # privileged_dwa's settings for this recipe (PrivilegedDWAConfig fields), so that a preset keeps
+    # the teacher it was measured with when the planner's defaults move on; {} for the defaults
+    teacher_settings: Mapping[str, Any] = field(default_factory=dict)
     rounds: int = 10
     steps_per_round: int = 800
     epochs: int = 6
@@ -78,6 +82,12 @@ class DistillConfig:
 
         if out.teacher not in ("dwa", *PRIVILEGED_PLANNERS):
             raise UserError(f"{source}: distill.teacher must be a planner (dwa, privileged_dwa), got {out.teacher!r}")
+        if out.teacher_settings:
+            if out.teacher != "privileged_dwa":
+                raise UserError(
+                    f"{source}: distill.teacher_settings are privileged_dwa's; the teacher is {out.teacher!r}"
+                )
+            out.teacher_config()  # the settings' own one-line errors
         counts = {"rounds": 0, "steps_per_round": 1, "epochs": 1, "batch_size": 1, "critic_warmup_iterations": 0}
         for key, least in counts.items():
             value = getattr(out, key)
@@ -88,6 +98,22 @@ class DistillConfig:
             if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
                 raise UserError(f"{source}: distill.{key} must be a positive number, got {value!r}")
         return out
+
+    def teacher_config(self) -> Any:
+        """privileged_dwa's config with ``teacher_settings`` applied (a UserError names a bad one)."""
+        from warehouse_mj.planners.privileged_dwa import planner_config
+
+        return planner_config(self.teacher_settings, "distill.teacher_settings")
+
+    def build_teacher(self, num_envs: int, robot: Any, control_period_s: float) -> Any:
+        """The teacher policy for ``num_envs`` environments: the named planner, with this recipe's settings."""
+        from warehouse_mj.policies import load_policy
+
+        if self.teacher != "privileged_dwa":
+            return load_policy(self.teacher, num_envs, robot, control_period_s)
+        from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
+
+        return PrivilegedDWAPolicy(robot, num_envs, control_period_s, self.teacher_config())
 
 
 class Dataset:
@@ -164,10 +190,8 @@ def distill(batch: Any, actor: torch.nn.Module, cfg: DistillConfig, seed: int,
     success, collision and timeout shares, the share of samples where the teacher overrode DWA,
     the fit's loss and the stage's minutes so far. ``log`` is called with each as it is made.
     """
-    from warehouse_mj.policies import load_policy
-
     n = batch.num_envs
-    teacher = load_policy(cfg.teacher, n, batch.robot, batch.control_period_s)
+    teacher = cfg.build_teacher(n, batch.robot, batch.control_period_s)
     teacher.reset(np.ones(n, dtype=bool))
     low, high = np.asarray(batch.action_low), np.asarray(batch.action_high)
     low_t, high_t = torch.as_tensor(low, dtype=torch.float32), torch.as_tensor(high, dtype=torch.float32)

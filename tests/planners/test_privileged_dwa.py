@@ -160,3 +160,16 @@ def test_eval_runs_it_in_environments_that_compute_the_group(tmp_path):
     records = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
     assert len(records) == 2 and all(r["outcome"] in ("success", "collision", "timeout") for r in records)
     assert "privileged_dwa (ground truth)" in (out / "table.md").read_text()
+
+
+def test_settings_from_a_preset_become_a_config_and_bad_ones_one_line_errors():
+    from warehouse_mj.errors import UserError
+    from warehouse_mj.planners.privileged_dwa import planner_config
+
+    config = planner_config({"escape_drive_s": 0.0, "turnaround_angles_rad": [1.0, -1.0]}, "preset.yaml")
+    assert config == PrivilegedDWAConfig(escape_drive_s=0.0, turnaround_angles_rad=(1.0, -1.0))
+    assert planner_config({}, "preset.yaml") == PrivilegedDWAConfig()
+    for bad, message in (({"horizon": 1}, "unknown privileged_dwa setting 'horizon'"), ({"margin_m": -1}, "margin_m")):
+        with pytest.raises(UserError, match=message) as caught:
+            planner_config(bad, "preset.yaml")
+        assert "\n" not in str(caught.value) and str(caught.value).startswith("preset.yaml: ")

@@ -44,6 +44,18 @@ def test_the_preset_distils_from_the_ground_truth_planner_so_the_environment_com
     assert settings["obs_groups"]["actor"] == ["scan", "proprio"]  # the student reads what a robot has
 
 
+def test_the_student_presets_pin_the_teacher_they_were_measured_with():
+    """The planner's defaults moved on (turn-around escapes); the recipes keep the old teacher."""
+    robot = load_robot_spec()
+    for name in ("near_miss_student", "binary_student"):
+        cfg = DistillConfig.from_dict(load_training_preset(name)["distill"], name)
+        teacher = cfg.build_teacher(2, robot, 0.1)
+        assert isinstance(teacher, PrivilegedDWAPolicy)
+        assert teacher.config.escape_drive_s == 0.0 and teacher.config.turnaround_angles_rad == ()
+    default = DistillConfig().build_teacher(2, robot, 0.1)
+    assert default.config.escape_drive_s > 0 and default.config.turnaround_angles_rad
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
@@ -53,6 +65,10 @@ def test_the_preset_distils_from_the_ground_truth_planner_so_the_environment_com
         ({"steps_per_round": 0}, "distill.steps_per_round must be an integer >= 1"),
         ({"override_weight": 0}, "distill.override_weight must be a positive number"),
         ({"finetune_std": "small"}, "distill.finetune_std must be a positive number"),
+        ({"teacher_settings": {"horizon": 3}}, "unknown privileged_dwa setting 'horizon'"),
+        ({"teacher_settings": {"escape_drive_s": -1.0}}, "escape_drive_s must be >= 0"),
+        ({"teacher_settings": [1]}, "privileged_dwa settings must be a mapping"),
+        ({"teacher": "dwa", "teacher_settings": {"margin_m": 0.2}}, "teacher_settings are privileged_dwa's"),
     ],
 )
 def test_bad_distill_settings_are_refused_in_one_line(change, message):

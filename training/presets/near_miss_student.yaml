@@ -66,6 +66,9 @@ critic:
   encoder_pool_bins: 20
 distill:
   teacher: privileged_dwa           # reads the privileged group: the environment computes it
+  teacher_settings:                 # the teacher this recipe was measured with (results/issue22/student.md):
+    escape_drive_s: 0.0             # escapes held over the horizon, no turn-arounds; a student of today's
+    turnaround_angles_rad: []       # default privileged_dwa hit racks: 61.5% (results/issue22/teacher.md)
   rounds: 10                        # DAgger rounds after the teacher's own round (4 rounds: 32% success)
   steps_per_round: 800              # control steps per environment per round (80 s of driving)
   epochs: 6                         # passes over all samples so far after each round

@@ -44,10 +44,13 @@ tuned on the evaluation set.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
+from warehouse_mj.errors import UserError
 from warehouse_mj.interface import NavState
 from warehouse_mj.obstacles import AGVConfig, PeopleConfig
 from warehouse_mj.planners.dwa import DWAConfig, DWAPolicy
@@ -85,6 +88,21 @@ class PrivilegedDWAConfig:
             raise ValueError("PrivilegedDWAConfig.escape_drive_s must be >= 0")
         if not all(0.0 < f < 1.0 for f in self.slow_fractions):
             raise ValueError("PrivilegedDWAConfig.slow_fractions must lie in (0, 1)")
+
+
+def planner_config(values: Any, source: str) -> PrivilegedDWAConfig:
+    """A config from a mapping of some of its fields (YAML lists become tuples); one-line UserError."""
+    if not isinstance(values, Mapping):
+        raise UserError(f"{source}: privileged_dwa settings must be a mapping, got {type(values).__name__}")
+    known = [f.name for f in fields(PrivilegedDWAConfig)]
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise UserError(f"{source}: unknown privileged_dwa setting {unknown[0]!r}; known: {', '.join(known)}")
+    converted = {key: tuple(value) if isinstance(value, list) else value for key, value in values.items()}
+    try:
+        return PrivilegedDWAConfig(**converted)
+    except (TypeError, ValueError) as exc:
+        raise UserError(f"{source}: {exc}") from None
 
 
 def _slot_columns(prefix: str, slots: int, wanted: tuple[str, ...]) -> np.ndarray:
@@ -299,4 +317,4 @@ class PrivilegedDWAPolicy:
         return command
 
 
-__all__ = ["PrivilegedDWAConfig", "PrivilegedDWAPolicy"]
+__all__ = ["PrivilegedDWAConfig", "PrivilegedDWAPolicy", "planner_config"]
