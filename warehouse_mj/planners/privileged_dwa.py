@@ -226,7 +226,9 @@ class PrivilegedDWAPolicy:
         One per ``turnaround_angles_rad``: a turn at the top turn rate through that angle (the
         wheels allow it standing), then ``escape_speeds_mps``'s fastest for ``escape_drive_s``, then a
         stop. A robot that cannot reverse leaves a walker's path or an AGV's lane this way; the
-        forward escapes' arcs cannot, when the threat comes from ahead.
+        forward escapes' arcs cannot, when the threat comes from ahead. Its lidar clearance is
+        checked along the whole path, against the margin of the command it starts with (turning
+        in place), not the larger one of the drive that follows.
         """
         cfg = self.config
         steps, w_max = len(self.times_s), self.robot.max_angular_speed_radps
