@@ -93,3 +93,13 @@ def test_the_subject_is_whatever_is_given_and_the_value_stays_on_one_line():
     with pytest.raises(UserError) as info:
         validation.finite_number("line one\nline two" * 20, "alpha", "my.yaml")
     assert "\n" not in str(info.value) and len(str(info.value)) < 140
+
+
+def test_unknown_keys_are_refused_by_name_with_the_known_ones():
+    validation.refuse_unknown_keys({"alpha": 1, "beta": 2}, ("alpha", "beta"), "penalty", "my.yaml")
+    with pytest.raises(UserError) as caught:
+        validation.refuse_unknown_keys({"alpha": 1, "zeta": 2, "gamma": 3}, ("alpha", "beta"), "penalty", "my.yaml")
+    # the first unknown key in sorted order, so the message is the same on every run
+    assert str(caught.value) == "my.yaml: unknown penalty setting 'gamma'; known: alpha, beta"
+    with pytest.raises(UserError, match=r"^src: unknown x setting 3; known: a$"):
+        validation.refuse_unknown_keys({3: 0}, ["a"], "x", "src")  # YAML may give a non-string key

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 from warehouse_mj.errors import UserError, one_line
 
@@ -38,6 +38,17 @@ def _shown(value: object) -> str:
 
 def _refuse(field: str, source: str, rule: str, value: object) -> UserError:
     return UserError(f"{_subject(field, source)}must be {rule}, got {_shown(value)}")
+
+
+def refuse_unknown_keys(values: Mapping[str, object], known: Iterable[str], what: str, source: str) -> None:
+    """Refuse the first key of ``values`` not in ``known``: ``source: unknown WHAT setting 'k'; known: ...``.
+
+    A misspelt setting in a preset would otherwise be ignored and its default used silently.
+    """
+    known = list(known)
+    unknown = sorted(set(values) - set(known), key=str)
+    if unknown:
+        raise UserError(f"{source}: unknown {what} setting {_shown(unknown[0])}; known: {', '.join(known)}")
 
 
 def is_number(value: object) -> bool:

@@ -44,6 +44,7 @@ import torch
 from tensordict import TensorDict
 
 from warehouse_mj.errors import UserError
+from warehouse_mj.validation import refuse_unknown_keys
 
 STUDENT_FILE = "student.pt"  # the distilled actor, before PPO: what resume loads when no model_<i>.pt exists
 OUTCOMES = ("success", "collision", "timeout")
@@ -73,10 +74,7 @@ class DistillConfig:
         """A checked config from a preset's ``distill`` mapping; one-line UserError naming the bad key."""
         if not isinstance(values, Mapping):
             raise UserError(f"{source}: distill must be a mapping, got {type(values).__name__}")
-        known = [f.name for f in fields(cls)]
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise UserError(f"{source}: unknown distill setting {unknown[0]!r}; known: {', '.join(known)}")
+        refuse_unknown_keys(values, (f.name for f in fields(cls)), "distill", source)
         out = cls(**values)
         from warehouse_mj.policies import PRIVILEGED_PLANNERS
 

@@ -33,6 +33,7 @@ from typing import Any
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.privileged import PRIVILEGED_GROUP
+from warehouse_mj.validation import refuse_unknown_keys
 
 TOP_LEVEL_KEYS = (
     "algorithm",
@@ -89,9 +90,7 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     """A checked deep copy of a run's settings; one-line UserError naming the first bad key."""
     if not isinstance(settings, Mapping):
         raise UserError(f"{source}: expected a mapping of training settings, got {type(settings).__name__}")
-    unknown = sorted(set(settings) - set(TOP_LEVEL_KEYS))
-    if unknown:
-        raise UserError(f"{source}: unknown training setting {unknown[0]!r}; known: {', '.join(TOP_LEVEL_KEYS)}")
+    refuse_unknown_keys(settings, TOP_LEVEL_KEYS, "training", source)
     optional = ("algorithm", "preset", "description", "seed", "obs_groups", "distill")
     missing = [k for k in TOP_LEVEL_KEYS if k not in settings and k not in optional]
     if settings.get("algorithm", "ppo") != "ppo":
@@ -110,14 +109,10 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
         if not isinstance(out[key], dict):
             raise UserError(f"{source}: {key} must be a mapping, got {type(out[key]).__name__}")
     check_env(out["env"], seed, source)
-    unknown = sorted(set(out["ppo"]) - set(PPO_KEYS))
-    if unknown:
-        raise UserError(f"{source}: unknown ppo setting {unknown[0]!r}; known: {', '.join(PPO_KEYS)}")
+    refuse_unknown_keys(out["ppo"], PPO_KEYS, "ppo", source)
     check_step_size(out["ppo"], source)
     advantage = out["near_miss_advantage"]
-    unknown = sorted(set(advantage) - {"mode", "lambda_schedule"})
-    if unknown:
-        raise UserError(f"{source}: unknown near_miss_advantage setting {unknown[0]!r}; known: mode, lambda_schedule")
+    refuse_unknown_keys(advantage, ("mode", "lambda_schedule"), "near_miss_advantage", source)
     from warehouse_mj_train.ppo import MODES
     from warehouse_mj_train.schedule import LambdaSchedule
 

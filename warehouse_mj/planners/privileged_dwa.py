@@ -56,6 +56,7 @@ from warehouse_mj.obstacles import AGVConfig, PeopleConfig
 from warehouse_mj.planners.dwa import DWAConfig, DWAPolicy
 from warehouse_mj.privileged import AGV_AHEAD_S, AGV_SLOTS, PEOPLE_SLOTS, PRIVILEGED_FIELDS, PRIVILEGED_GROUP
 from warehouse_mj.robot import RobotSpec
+from warehouse_mj.validation import refuse_unknown_keys
 
 _FIELD = {name: k for k, name in enumerate(PRIVILEGED_FIELDS)}
 
@@ -94,10 +95,7 @@ def planner_config(values: Any, source: str) -> PrivilegedDWAConfig:
     """A config from a mapping of some of its fields (YAML lists become tuples); one-line UserError."""
     if not isinstance(values, Mapping):
         raise UserError(f"{source}: privileged_dwa settings must be a mapping, got {type(values).__name__}")
-    known = [f.name for f in fields(PrivilegedDWAConfig)]
-    unknown = sorted(set(values) - set(known))
-    if unknown:
-        raise UserError(f"{source}: unknown privileged_dwa setting {unknown[0]!r}; known: {', '.join(known)}")
+    refuse_unknown_keys(values, (f.name for f in fields(PrivilegedDWAConfig)), "privileged_dwa", source)
     converted = {key: tuple(value) if isinstance(value, list) else value for key, value in values.items()}
     try:
         return PrivilegedDWAConfig(**converted)
@@ -152,6 +150,7 @@ class PrivilegedDWAPolicy:
         self.last_conflict = np.zeros(num_envs, dtype=bool)  # whether DWA's own proposal was in conflict
         # candidates: proposal, slower arcs, harder turns at two speeds, brake turning, brake straight, escapes
         self.brake_index = 1 + len(cfg.slow_fractions) + 2 * len(cfg.turn_offsets_radps) + 1
+        self._turnaround_v, self._turnaround_w = self._turnaround_commands()  # (T, E), fixed by the config
 
     def reset(self, done: np.ndarray) -> None:
         """Environments whose mask is true start anew (DWA's memory of its last command)."""
@@ -200,9 +199,10 @@ class PrivilegedDWAPolicy:
         command of each step. A list passed as ``headings`` receives the heading (rad) of each step.
         """
         steps = len(self.times_s)
-        v_target = np.broadcast_to(v_mps, (steps, *np.shape(v_mps)[-2:])).copy()
-        w_target = np.broadcast_to(w_radps, (steps, *np.shape(w_radps)[-2:])).copy()
-        if brake_after_steps is not None:
+        v_target = np.broadcast_to(v_mps, (steps, *np.shape(v_mps)[-2:]))  # read-only views
+        w_target = np.broadcast_to(w_radps, (steps, *np.shape(w_radps)[-2:]))
+        if brake_after_steps is not None:  # only then a copy, to write the stop into
+            v_target, w_target = v_target.copy(), w_target.copy()
             v_target[brake_after_steps:] = 0.0
             w_target[brake_after_steps:] = 0.0
         dt = self.config.step_s
@@ -230,6 +230,14 @@ class PrivilegedDWAPolicy:
         checked along the whole path, against the margin of the command it starts with (turning
         in place), not the larger one of the drive that follows.
         """
+        shape = (len(self.times_s), num_envs, len(self.config.turnaround_angles_rad))
+        return (
+            np.broadcast_to(self._turnaround_v[:, None], shape),
+            np.broadcast_to(self._turnaround_w[:, None], shape),
+        )  # read-only views of the schedules built once in __init__
+
+    def _turnaround_commands(self) -> tuple[np.ndarray, np.ndarray]:
+        """(T, E) v and w of each turn-around escape (see turnaround_schedules)."""
         cfg = self.config
         steps, w_max = len(self.times_s), self.robot.max_angular_speed_radps
         speed = max(cfg.escape_speeds_mps, default=0.0)
@@ -240,7 +248,7 @@ class PrivilegedDWAPolicy:
             w[:turn_steps, e] = math.copysign(w_max, angle)
             v[turn_steps : turn_steps + self.escape_steps, e] = speed
         # the drive's own clip does not bind: turning and driving never overlap
-        return np.repeat(v[:, None], num_envs, axis=1), np.repeat(w[:, None], num_envs, axis=1)
+        return v, w
 
     def conflicts(self, privileged: np.ndarray, paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, C) time of the first conflict (inf: none) and the least gap (m) over the horizon."""
