@@ -1,10 +1,10 @@
 """``warehouse-mj train``: PPO with the near-miss advantage from a preset, checkpointed and resumable.
 
 A preset with ``algorithm: ddpg`` (``ddpg_binary``, the paper's binary DDPG baseline) runs
-Stable-Baselines3's DDPG instead (``warehouse_mj_train.ddpg``) for a wall-clock budget
-(``--minutes``, checkpoints every ``--checkpoint-minutes``); PPO presets run for ``--iterations``
-and checkpoint every ``--checkpoint-every`` iterations. An option of the other algorithm is
-refused with one line. Stable-Baselines3 is imported only when a DDPG preset runs.
+Stable-Baselines3's DDPG instead (``warehouse_mj_train.ddpg``) for the preset's environment
+steps within a wall-clock cap (``--minutes``, checkpoints every ``--checkpoint-minutes``); PPO
+presets run for ``--iterations`` and checkpoint every ``--checkpoint-every`` iterations. An
+option of the other algorithm is refused with one line. Stable-Baselines3 is imported only when a DDPG preset runs.
 
 The training side registers this command with the ``warehouse-mj`` CLI through the package entry
 point ``warehouse_mj.commands`` (pyproject.toml), so the simulation package never imports the
@@ -163,16 +163,24 @@ def _run_ddpg(args: argparse.Namespace, settings: dict) -> int:
 
     trainer = DdpgTrainer(settings, args.out, resume=args.resume)
     total_s = float(settings["minutes"]) * 60.0
+    step_budget = settings.get("env_steps")
+
+    def done_so_far(trainer: DdpgTrainer) -> int:
+        """The bar's position: env steps when the preset budgets them (the usual end), else seconds."""
+        if step_budget:
+            return min(trainer.env_steps, step_budget)
+        return min(round(trainer.elapsed_s), round(total_s))
+
     bar = tqdm(
-        total=round(total_s),
-        initial=min(round(trainer.elapsed_s), round(total_s)),
-        unit="s",
+        total=step_budget or round(total_s),
+        initial=done_so_far(trainer),
+        unit="env step" if step_budget else "s",
         disable=args.no_progress,
         dynamic_ncols=True,
     )
 
     def on_progress(line: dict, trainer: DdpgTrainer, at_checkpoint: bool) -> None:
-        bar.update(max(min(round(trainer.elapsed_s), round(total_s)) - bar.n, 0))
+        bar.update(max(done_so_far(trainer) - bar.n, 0))
         summary = (
             f"success {_pct(line['rolling/success'])} collision {_pct(line['rolling/collision'])} "
             f"near-miss/ep {line['rolling/near_misses']:.2f} {line['perf/env_steps_per_s']:,.0f} env-steps/s "

@@ -14,9 +14,10 @@ it updates the proprio normaliser (``sb3_models``) and collects the finished epi
 - Budget: ``minutes`` of training wall time (SB3 model and replay buffer updates, environment
   steps, logging, checkpoints), counted across ``--resume`` stretches: each checkpoint records the
   minutes it holds, and a resumed run continues from there (time after a run's last checkpoint
-  is lost with the steps it made, as PPO loses iterations). It is checked after each SB3 rollout,
-  so a run overshoots by at most one (one vectorised step and its gradient steps). Both budgets
-  are logged: the minutes and the environment steps (and gradient steps) they bought.
+  is lost with the steps it made, as PPO loses iterations); and, when the settings give
+  ``env_steps``, that many environment steps, whichever ends first. Both are checked after each
+  SB3 rollout, so a run overshoots by at most one (one vectorised step and its gradient steps).
+  Both budgets are logged: the minutes and the environment steps (and gradient steps) they bought.
 - Progress: one line in ``RUN/progress.jsonl`` (and TensorBoard, ``RUN/tensorboard``) at most every
   ``PROGRESS_EVERY_S`` seconds and at each checkpoint, through the PPO trainer's ``RunLogger``:
   ``iteration`` (SB3 rollouts so far), ``minutes``, ``env_steps``, ``gradient_steps``, the rolling
@@ -211,13 +212,14 @@ class DdpgTrainer:
         on_progress: Callable[[dict[str, Any], DdpgTrainer, bool], None] | None = None,
         export: bool = True,
     ) -> Path:
-        """Train until ``minutes`` of training time in total, checkpointing; return the last checkpoint.
+        """Train to ``minutes`` of training time or ``env_steps``, checkpointing; return the last checkpoint.
 
         ``on_progress(line, trainer, at_checkpoint)`` sees every progress line as written. A run
         whose budget is already spent only exports (from its newest checkpoint).
         """
         settings = self.settings
         budget_s = float(settings["minutes"]) * 60.0
+        step_budget = settings.get("env_steps") or math.inf
         every_s = float(settings["checkpoint_minutes"]) * 60.0
         next_checkpoint_s = (math.floor(self.elapsed_s / every_s) + 1) * every_s
         chunk = self.env.num_envs * int(settings["ddpg"]["train_freq"])
@@ -226,11 +228,12 @@ class DdpgTrainer:
         stretch_start, elapsed_before = time.perf_counter(), self.elapsed_s
         self._mark = _Mark(time.perf_counter(), self.env_steps, self.gradient_steps, self.env.seconds_in_step)
         try:
-            while self.elapsed_s < budget_s:
+            while self.elapsed_s < budget_s and self.env_steps < step_budget:
                 self.model.learn(chunk, callback=hook, log_interval=None, reset_num_timesteps=False)
                 self.rollouts += 1
                 self.elapsed_s = elapsed_before + (time.perf_counter() - stretch_start)
-                checkpoint_due = self.elapsed_s >= next_checkpoint_s or self.elapsed_s >= budget_s
+                spent = self.elapsed_s >= budget_s or self.env_steps >= step_budget
+                checkpoint_due = self.elapsed_s >= next_checkpoint_s or spent
                 if checkpoint_due or time.perf_counter() - self._mark.time_s >= PROGRESS_EVERY_S:
                     line = self._progress_line()
                     logger.write(self.rollouts, line, self.elapsed_s / 60.0, self.env_steps)

@@ -8,6 +8,10 @@ block (layouts, density, randomization, people, reward weights), ``envs``, ``see
 - ``algorithm: ddpg`` (what makes ``warehouse-mj train`` run ``warehouse_mj_train.ddpg``);
 - ``minutes``: the wall-clock budget, counted across ``--resume`` stretches (``--minutes``
   overrides it; like PPO's ``iterations`` it may change on resume);
+- ``env_steps`` (optional): an environment-step budget as well; the run ends at whichever of the
+  two comes first. The preset gives it the PPO presets' budget (iterations x envs x
+  rollout_steps), so that the two algorithms are compared on the same experience, and sizes its
+  gradient steps so that the hour is enough for them; ``minutes`` then only caps a slow machine;
 - ``checkpoint_minutes``: training minutes between checkpoints (``--checkpoint-minutes``);
 - ``ddpg``: Stable-Baselines3 DDPG's arguments, all required (``DDPG_KEYS``; ``action_noise_std``
   is the std of SB3's ``NormalActionNoise`` in its [-1, 1] action units). SB3 counts
@@ -39,13 +43,14 @@ TOP_LEVEL_KEYS = (
     "env",
     "envs",
     "minutes",
+    "env_steps",
     "checkpoint_minutes",
     "torch_threads",
     "seed",
     "ddpg",
     "network",
 )
-_OPTIONAL = ("preset", "description", "seed")
+_OPTIONAL = ("preset", "description", "seed", "env_steps")
 DDPG_KEYS = (
     "learning_rate",
     "buffer_size",
@@ -163,6 +168,8 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
         validation.count(out[key], key, source, minimum=1)
     validation.count(out["seed"], "seed", source)
     validation.positive(out["minutes"], "minutes", source)
+    if out.get("env_steps") is not None:
+        validation.count(out["env_steps"], "env_steps", source, minimum=1)
     validation.positive(out["checkpoint_minutes"], "checkpoint_minutes", source)
     for key in ("env", "ddpg", "network"):
         if not isinstance(out[key], dict):

@@ -58,7 +58,7 @@ DEFAULT_OBS_GROUPS = {"actor": list(POLICY_GROUPS), "critic": list(POLICY_GROUPS
 # Settings that may change between a run and its resumption: how long it runs (PPO's iterations,
 # the DDPG baseline's minutes) and how often the DDPG baseline saves; a key a run does not have
 # changes nothing in its fingerprint.
-RESUMABLE_CHANGES = ("iterations", "minutes", "checkpoint_minutes")
+RESUMABLE_CHANGES = ("iterations", "minutes", "env_steps", "checkpoint_minutes")
 ALGORITHM_CLASS = "warehouse_mj_train.ppo:NearMissPPO"
 # rsl-rl's learning-rate schedules: "adaptive" steers the step to ppo.desired_kl, "fixed" keeps learning_rate
 LEARNING_RATE_SCHEDULES = ("adaptive", "fixed")

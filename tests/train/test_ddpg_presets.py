@@ -32,14 +32,16 @@ def test_ddpg_binary_shares_the_binary_ppo_s_environment_reward_and_encoder():
     for key, value in ddpg["network"].items():
         assert binary["actor"][key] == value == binary["critic"][key], key
     assert ddpg["ddpg"]["gamma"] == binary["ppo"]["gamma"]
-    assert ddpg["ddpg"]["gradient_steps"] == -1 and ddpg["ddpg"]["train_freq"] == 1  # one per env step
+    # the same experience as the binary PPO, two gradient steps per vectorised step, an hour's cap
+    assert ddpg["env_steps"] == binary["iterations"] * binary["envs"] * binary["rollout_steps"]
+    assert ddpg["ddpg"]["gradient_steps"] == 2 and ddpg["ddpg"]["train_freq"] == 1
     assert ddpg["minutes"] == 60
 
 
 def test_the_budget_and_checkpoint_interval_may_change_on_resume_and_nothing_else():
     base = load_training_preset("ddpg_binary")
     assert load_training_preset("ddpg_binary", minutes=1.5)["minutes"] == 1.5
-    assert fingerprint(base) == fingerprint({**base, "minutes": 5, "checkpoint_minutes": 1})
+    assert fingerprint(base) == fingerprint({**base, "minutes": 5, "env_steps": 10**7, "checkpoint_minutes": 1})
     assert fingerprint(base) != fingerprint(load_training_preset("ddpg_binary", envs=8))
 
 
@@ -50,6 +52,8 @@ def test_the_budget_and_checkpoint_interval_may_change_on_resume_and_nothing_els
         (lambda v: v.update(algorithm="sac"), "algorithm must be one of ppo, ddpg, got 'sac'"),
         (lambda v: v.pop("minutes"), "missing training setting 'minutes'"),
         (lambda v: v.update(minutes=0), "minutes must be positive"),
+        (lambda v: v.update(env_steps=1.5e6), "env_steps must be a positive integer"),
+        (lambda v: v.update(env_steps=0), "env_steps must be"),
         (lambda v: v["ddpg"].update(polyak=0.1), "ddpg: unknown setting 'polyak'"),
         (lambda v: v["ddpg"].pop("tau"), "ddpg: missing setting 'tau'"),
         (lambda v: v["ddpg"].update(tau=0), "tau must be positive"),

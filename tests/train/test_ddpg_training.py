@@ -18,11 +18,11 @@ from warehouse_mj_train.ddpg import DdpgTrainer, latest_checkpoint
 from warehouse_mj_train.presets import PRESETS_DIR, load_training_preset
 
 
-def _small_preset(tmp_path: Path, minutes: float) -> dict:
+def _small_preset(tmp_path: Path, minutes: float, env_steps: int | None = None) -> dict:
     """ddpg_binary on a small layout, 4 envs, a small buffer and batch: a gradient step in a few milliseconds."""
     values = yaml.safe_load((PRESETS_DIR / "ddpg_binary.yaml").read_text())
     values["env"].update(layout_preset="small", layout_seeds=[3])
-    values.update(envs=4, minutes=minutes, checkpoint_minutes=0.04, torch_threads=1)
+    values.update(envs=4, minutes=minutes, env_steps=env_steps, checkpoint_minutes=0.04, torch_threads=1)
     values["ddpg"].update(buffer_size=4000, learning_starts=64, batch_size=32)
     path = tmp_path / "small_ddpg.yaml"
     path.write_text(yaml.safe_dump(values))
@@ -109,3 +109,13 @@ def test_a_resume_with_nothing_left_exports_again_and_a_foreign_checkpoint_is_re
     with pytest.raises(UserError, match="replay buffer") as info:
         DdpgTrainer(settings, run, resume=True)
     assert "\n" not in str(info.value)
+
+
+def test_the_env_step_budget_ends_a_run_before_its_minutes_and_a_resume_may_extend_it(tmp_path):
+    run = tmp_path / "run"
+    state = _train(_small_preset(tmp_path, minutes=5.0, env_steps=120), run)  # 30 vectorised steps of 4
+    assert state["env_steps"] == 120  # a multiple of the envs: no overshoot
+    assert state["gradient_steps"] == 2 * (120 - 64) // 4  # the preset's 2 per vectorised step after learning_starts
+    assert state["elapsed_s"] < 5.0 * 60
+    more = _train(_small_preset(tmp_path, minutes=5.0, env_steps=160), run, resume=True)
+    assert more["env_steps"] == 160 and more["gradient_steps"] == state["gradient_steps"] + 2 * 40 // 4

@@ -12,16 +12,21 @@ env:                                # binary.yaml's env block, key for key
   randomization: sim2real           # --randomization overrides
   near_miss_reward_weight: 0.0      # the penalty stays out of the reward
 envs: 64
-minutes: 60                         # wall-clock budget across --resume stretches (--minutes overrides)
+# The budget is the binary PPO's experience: 1500 iterations x 64 envs x 24 steps = 2,304,000 env
+# steps (binary.yaml), so the two algorithms are compared on the same number of env steps. minutes
+# caps the wall clock on a slow or shared machine; on 2 quiet cores the steps end first (below).
+env_steps: 2304000                  # environment steps across --resume stretches
+minutes: 60                         # wall-clock cap across --resume stretches (--minutes overrides)
 checkpoint_minutes: 10              # training minutes between checkpoints (--checkpoint-minutes overrides)
 torch_threads: 1                    # one: 64 small gradient steps per update; two OpenMP threads on two busy cores ran 30x slower (measured beside a PPO run)
 seed: 0
 # Stable-Baselines3 DDPG. Sources: SB3's DDPG defaults (learning_rate, batch_size, tau, gamma) and the
-# RL Zoo's hyperparams/ddpg.yml (buffer_size, learning_starts, normal action noise of std 0.1, one
-# gradient step per environment step: train_freq 1, gradient_steps 1 with one env). With 64 envs,
-# SB3 counts train_freq in calls of the vectorised step (64 transitions each), and its docs
-# (Examples, "Multiprocessing with off-policy algorithms") say to set gradient_steps: -1, as many
-# gradient steps as transitions collected: 64 gradient steps of batch_size after each step call.
+# RL Zoo's hyperparams/ddpg.yml (buffer_size, learning_starts, normal action noise of std 0.1).
+# The update-to-data ratio is this project's: the Zoo's one gradient step per env step
+# (gradient_steps: -1 with 64 envs, 64 steps of 256 samples per vectorised step) bought 64k env
+# steps in 30 minutes here and never drove (issue 22). Two gradient steps per vectorised step (one
+# per 32 transitions, each transition sampled about 8 times over the run) fit the 2.3M env steps
+# into the hour: measured beside a PPO run, 450 env-steps/s and 14 gradient steps/s at this ratio.
 ddpg:
   learning_rate: 0.001              # SB3's default and the RL Zoo's, actor and critic alike
   buffer_size: 200000               # the RL Zoo's; transitions, over all envs (about 1.7 GB at full)
@@ -30,7 +35,7 @@ ddpg:
   gamma: 0.99                       # SB3's default, and binary.yaml's: the same objective
   learning_starts: 10000            # the RL Zoo's: env steps of uniform random actions before learning
   train_freq: 1                     # update after every vectorised step (64 env steps)
-  gradient_steps: -1                # one gradient step per env step (64 per update)
+  gradient_steps: 2                 # per vectorised step of 64 transitions (see above); -1: one per transition
   action_noise_std: 0.1             # NormalActionNoise std in SB3's [-1, 1] action units (the RL Zoo's)
 network:                            # binary.yaml's actor / critic: the same MLP widths, activation and encoder
   hidden_dims: [128, 128]           # actor (pi) and critic (qf) MLPs
