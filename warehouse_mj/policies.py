@@ -59,7 +59,7 @@ def policy_display_name(spec: str) -> str:
     ``training/policies/<name>/policy.onnx`` would all read "policy" or "best", so those take
     their folder's name (``runs/near_miss/best.onnx`` is "near_miss").
     """
-    if spec == "dwa":
+    if spec in ("dwa", "tracked_dwa"):
         return spec
     if reads_privileged(spec):
         return f"{spec} (ground truth)"
@@ -123,9 +123,15 @@ def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: fl
         from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
 
         return PrivilegedDWAPolicy(robot, num_envs, control_period_s)
+    if spec == "tracked_dwa":
+        from warehouse_mj.planners.tracked_dwa import TrackedDWAPolicy
+
+        return TrackedDWAPolicy(robot, num_envs, control_period_s)
     path = Path(spec)
     if path.suffix not in (".pt", ".onnx"):
-        raise UserError(f"policy {spec!r} is neither 'dwa' nor 'privileged_dwa' nor a .pt checkpoint nor an .onnx file")
+        raise UserError(
+            f"policy {spec!r} is none of 'dwa', 'tracked_dwa', 'privileged_dwa', a .pt checkpoint or an .onnx file"
+        )
     if not path.is_file():
         raise UserError(f"no policy file at {path}")
     if path.suffix == ".onnx":

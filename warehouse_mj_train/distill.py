@@ -21,8 +21,9 @@ The loss is in the squashed action space the robot receives: ``tanh(mean)`` agai
 mapped to [-1, 1] per command (``squash_actions`` inverted linearly), so a braking label (v = 0,
 the box's edge) is a target the network can approach without an infinite pre-tanh value.
 
-Settings (``distill`` in a preset; every key optional): ``teacher`` (a planner name,
-``privileged_dwa``), ``teacher_settings`` (privileged_dwa's config fields for this recipe),
+Settings (``distill`` in a preset; every key optional): ``teacher`` (a planner name:
+``privileged_dwa``, or ``tracked_dwa``, the same check against people and AGVs tracked from the
+lidar, which reads nothing the student lacks), ``teacher_settings`` (their config fields for this recipe),
 ``rounds`` (DAgger rounds after round 0), ``steps_per_round`` (control steps per environment per
 round), ``epochs`` (passes over the whole set after each round), ``batch_size``, ``learning_rate``,
 ``override_weight``, ``finetune_std`` (the actor's Gaussian std when PPO takes over: exploration
@@ -49,6 +50,10 @@ from warehouse_mj.validation import refuse_unknown_keys
 STUDENT_FILE = "student.pt"  # the distilled actor, before PPO: what resume loads when no model_<i>.pt exists
 OUTCOMES = ("success", "collision", "timeout")
 LOG_FILE = "distill.json"  # per round: who drove, their outcomes, the loss, the minutes
+# planners a student may imitate; the last two are DWA checked against predicted people and AGVs
+# (the ground truth's, or the lidar tracker's) and take teacher_settings
+CHECKED_TEACHERS = ("privileged_dwa", "tracked_dwa")
+TEACHERS = ("dwa", *CHECKED_TEACHERS)
 
 
 @dataclass(frozen=True)
@@ -76,14 +81,13 @@ class DistillConfig:
             raise UserError(f"{source}: distill must be a mapping, got {type(values).__name__}")
         refuse_unknown_keys(values, (f.name for f in fields(cls)), "distill", source)
         out = cls(**values)
-        from warehouse_mj.policies import PRIVILEGED_PLANNERS
-
-        if out.teacher not in ("dwa", *PRIVILEGED_PLANNERS):
-            raise UserError(f"{source}: distill.teacher must be a planner (dwa, privileged_dwa), got {out.teacher!r}")
+        if out.teacher not in TEACHERS:
+            raise UserError(f"{source}: distill.teacher must be a planner ({', '.join(TEACHERS)}), got {out.teacher!r}")
         if out.teacher_settings:
-            if out.teacher != "privileged_dwa":
+            if out.teacher not in CHECKED_TEACHERS:
                 raise UserError(
-                    f"{source}: distill.teacher_settings are privileged_dwa's; the teacher is {out.teacher!r}"
+                    f"{source}: distill.teacher_settings are privileged_dwa's and tracked_dwa's; "
+                    f"the teacher is {out.teacher!r}"
                 )
             out.teacher_config()  # the settings' own one-line errors
         counts = {"rounds": 0, "steps_per_round": 1, "epochs": 1, "batch_size": 1, "critic_warmup_iterations": 0}
@@ -107,11 +111,15 @@ class DistillConfig:
         """The teacher policy for ``num_envs`` environments: the named planner, with this recipe's settings."""
         from warehouse_mj.policies import load_policy
 
-        if self.teacher != "privileged_dwa":
-            return load_policy(self.teacher, num_envs, robot, control_period_s)
-        from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
+        if self.teacher == "privileged_dwa":
+            from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
 
-        return PrivilegedDWAPolicy(robot, num_envs, control_period_s, self.teacher_config())
+            return PrivilegedDWAPolicy(robot, num_envs, control_period_s, self.teacher_config())
+        if self.teacher == "tracked_dwa":
+            from warehouse_mj.planners.tracked_dwa import TrackedDWAPolicy
+
+            return TrackedDWAPolicy(robot, num_envs, control_period_s, self.teacher_config())
+        return load_policy(self.teacher, num_envs, robot, control_period_s)
 
 
 class Dataset:

@@ -407,3 +407,13 @@ def test_the_fingerprint_of_privileged_dwa_follows_its_settings(monkeypatch):
     changed = dataclasses.replace(privileged_dwa.PrivilegedDWAConfig(), escape_drive_s=0.5)
     monkeypatch.setattr(privileged_dwa, "PrivilegedDWAConfig", lambda: changed)
     assert runner.run_fingerprint(_spec("privileged_dwa")) != base
+
+
+def test_the_fingerprint_of_tracked_dwa_follows_its_tracker_s_settings(monkeypatch):
+    from warehouse_mj.planners import scan_tracks
+
+    base = runner.run_fingerprint(_spec("tracked_dwa"))
+    assert base not in (runner.run_fingerprint(_spec("privileged_dwa")), runner.run_fingerprint(_spec("dwa")))
+    changed = dataclasses.replace(scan_tracks.TrackerConfig(), min_age=5)
+    monkeypatch.setattr(scan_tracks, "TrackerConfig", lambda: changed)
+    assert runner.run_fingerprint(_spec("tracked_dwa")) != base

@@ -19,7 +19,8 @@ def add_episode_arguments(parser: argparse.ArgumentParser, *, seed_required: boo
     parser.add_argument(
         "--policy",
         required=True,
-        help="'dwa', 'privileged_dwa' (reads ground truth), a training checkpoint (.pt) or an exported policy (.onnx)",
+        help="'dwa', 'tracked_dwa' (DWA checked against lidar-tracked people and AGVs)"
+        ", 'privileged_dwa' (reads ground truth), a training checkpoint (.pt) or an exported policy (.onnx)",
     )
     seed_help = "evaluation seed: the same episodes as `eval --seed`" + ("" if seed_required else " (default: 0)")
     parser.add_argument("--seed", type=non_negative_int, required=seed_required, default=0, help=seed_help)

@@ -273,8 +273,8 @@ def _rounded_collision(collision: dict | None) -> dict | None:
 def run_fingerprint(spec: EvalSpec) -> str:
     """A hash of what decides an episode's outcome beyond the episode set itself.
 
-    The policy (DWA's settings, privileged_dwa's and its DWA's, or the checkpoint's or ONNX
-    file's bytes), the randomization
+    The policy (DWA's settings, privileged_dwa's and its DWA's, tracked_dwa's with its tracker's,
+    or the checkpoint's or ONNX file's bytes), the randomization
     ranges, the near-miss settings (their values, which set the event threshold of the counts),
     the robot model, the layout preset, the people's behaviour and settings, the collision
     attribution's standing speed, and the episode set's numbering (``EPISODE_SET_VERSION``).
@@ -289,11 +289,15 @@ def run_fingerprint(spec: EvalSpec) -> str:
         from warehouse_mj.planners.dwa import DWAConfig
 
         digest.update(json.dumps(dataclasses.asdict(DWAConfig()), sort_keys=True).encode())
-    elif spec.policy == "privileged_dwa":
+    elif spec.policy in ("privileged_dwa", "tracked_dwa"):
         from warehouse_mj.planners.dwa import DWAConfig
         from warehouse_mj.planners.privileged_dwa import PrivilegedDWAConfig
 
         planner = {"dwa": dataclasses.asdict(DWAConfig()), "check": dataclasses.asdict(PrivilegedDWAConfig())}
+        if spec.policy == "tracked_dwa":
+            from warehouse_mj.planners.scan_tracks import TrackerConfig
+
+            planner["tracker"] = dataclasses.asdict(TrackerConfig())
         digest.update(json.dumps(planner, sort_keys=True).encode())
     else:
         policy = Path(spec.policy)

@@ -46,7 +46,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -113,6 +113,14 @@ _AGVS = _slot_columns("agv", AGV_SLOTS, ("x_m", "y_m", "vx_mps", "vy_mps", "pres
 _AGVS_AHEAD = _slot_columns(
     "agv", AGV_SLOTS, tuple(f"ahead{t:g}s_{axis}_m" for t in AGV_AHEAD_S for axis in ("x", "y"))
 )  # (slots, 2 * len(AGV_AHEAD_S)): x, y at each prediction time
+
+
+class Obstacles(NamedTuple):
+    """What the planner checks its candidates against: J obstacles of N environments over the horizon."""
+
+    future: np.ndarray  # (T, N, J) complex positions (m, robot frame) at the planner's times_s
+    present: np.ndarray  # (N, J) bool: which slots hold an obstacle
+    reach_m: np.ndarray  # (J,) or (N, J): centre distance below which the robot's circle conflicts
 
 
 class PrivilegedDWAPolicy:
@@ -250,8 +258,11 @@ class PrivilegedDWAPolicy:
         # the drive's own clip does not bind: turning and driving never overlap
         return v, w
 
-    def conflicts(self, privileged: np.ndarray, paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(N, C) time of the first conflict (inf: none) and the least gap (m) over the horizon."""
+    def predicted_obstacles(self, obs: dict[str, np.ndarray]) -> Obstacles:
+        """People and AGVs over the horizon, from the privileged group (the one thing a subclass changes)."""
+        if PRIVILEGED_GROUP not in obs:
+            raise ValueError("privileged_dwa reads the 'privileged' observation group: build the env with privileged")
+        privileged = np.asarray(obs[PRIVILEGED_GROUP], dtype=np.float64)
         obstacles = np.concatenate([privileged[:, _PEOPLE], privileged[:, _AGVS]], axis=1)  # (N, J, 5)
         start = obstacles[..., 0] + 1j * obstacles[..., 1]
         velocity = obstacles[..., 2] + 1j * obstacles[..., 3]
@@ -262,15 +273,20 @@ class PrivilegedDWAPolicy:
             knots = np.concatenate([start[:, PEOPLE_SLOTS:, None], ahead[..., 0::2] + 1j * ahead[..., 1::2]], axis=2)
             along = knots[..., self._segment] * (1.0 - self._fraction) + knots[..., self._segment + 1] * self._fraction
             future[:, :, PEOPLE_SLOTS:] = np.moveaxis(along, 2, 0)
-        distance = np.abs(paths[..., None] - future[:, :, None, :])  # (T, N, C, J)
-        gap = np.where(present[None, :, None, :], distance - self.reach_m, np.inf).min(axis=3)  # (T, N, C)
+        return Obstacles(future, present, self.reach_m)
+
+    def conflicts(self, obstacles: Obstacles, paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N, C) time of the first conflict (inf: none) and the least gap (m) over the horizon."""
+        distance = np.abs(paths[..., None] - obstacles.future[:, :, None, :])  # (T, N, C, J)
+        reach = obstacles.reach_m if np.ndim(obstacles.reach_m) == 1 else obstacles.reach_m[None, :, None, :]
+        gap = np.where(obstacles.present[None, :, None, :], distance - reach, np.inf).min(axis=3)  # (T, N, C)
         hit = gap < 0.0
         first = np.where(hit.any(axis=0), self.times_s[np.argmax(hit, axis=0)], np.inf)
         return first, gap.min(axis=0)
 
     def judge_path(
         self,
-        privileged: np.ndarray,
+        obstacles: Obstacles,
         scan: np.ndarray,
         v0_mps: np.ndarray,
         v_mps: np.ndarray,
@@ -280,32 +296,30 @@ class PrivilegedDWAPolicy:
         """(N, C) first conflict time, least gap (m) and least lidar clearance (m) of commands or schedules."""
         headings: list[np.ndarray] = []
         path = self.robot_paths(v0_mps, v_mps, w_radps, brake_after_steps, headings)
-        first, least_gap = self.conflicts(privileged, path)
+        first, least_gap = self.conflicts(obstacles, path)
         clearance = self.dwa.path_clearance_m(scan, path, np.exp(1j * np.array(headings))).min(axis=0)
         return first, least_gap, clearance
 
     def act(self, obs: dict[str, np.ndarray], state: NavState | None = None) -> np.ndarray:
-        """(N, 2) commands from the lidar, odometry, subgoal and the privileged group."""
-        if PRIVILEGED_GROUP not in obs:
-            raise ValueError("privileged_dwa reads the 'privileged' observation group: build the env with privileged")
+        """(N, 2) commands from the lidar, odometry, subgoal and the predicted people and AGVs."""
+        obstacles = self.predicted_obstacles(obs)
         proprio = np.asarray(obs["proprio"], dtype=np.float64)
         # the odometry as DWA reads it, against the previous command (before DWA's act replaces it)
         v0, _ = self.dwa.plausible_odometry(proprio[:, 0] * self.dwa.v_max_mps, proprio[:, 1] * self.dwa.w_max_radps)
         proposal = self.dwa.act(obs, state)
         v, w = self.candidates(proposal)
-        privileged = np.asarray(obs[PRIVILEGED_GROUP], dtype=np.float64)
-        first, least_gap = self.conflicts(privileged, self.robot_paths(v0, v, w))
+        first, least_gap = self.conflicts(obstacles, self.robot_paths(v0, v, w))
         # alternatives keep out of DWA's own margin of the lidar's obstacles (the proposal passed DWA itself)
         scan = np.asarray(obs["scan"])[:, -1]
         clearance = self.dwa.trajectory_clearance_m(scan, v, w).min(axis=0)
         if self.escape_steps > 0:  # escapes: a short drive, then a stop
             escapes = slice(self.brake_index + 1, v.shape[1])
             first[:, escapes], least_gap[:, escapes], clearance[:, escapes] = self.judge_path(
-                privileged, scan, v0, v[:, escapes], w[:, escapes], self.escape_steps
+                obstacles, scan, v0, v[:, escapes], w[:, escapes], self.escape_steps
             )
             if self.config.turnaround_angles_rad:
                 v_turn, w_turn = self.turnaround_schedules(len(v))
-                judged = self.judge_path(privileged, scan, v0, v_turn, w_turn)
+                judged = self.judge_path(obstacles, scan, v0, v_turn, w_turn)
                 v, w = np.concatenate([v, v_turn[0]], axis=1), np.concatenate([w, w_turn[0]], axis=1)
                 first, least_gap, clearance = (
                     np.concatenate(pair, axis=1) for pair in zip((first, least_gap, clearance), judged, strict=True)
