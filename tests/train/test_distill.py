@@ -56,6 +56,15 @@ def test_the_student_presets_pin_the_teacher_they_were_measured_with():
     assert default.config.escape_drive_s > 0 and default.config.turnaround_angles_rad
 
 
+def test_the_tracked_teacher_takes_the_same_settings_and_reads_no_ground_truth():
+    from warehouse_mj.planners.tracked_dwa import TrackedDWAPolicy
+
+    cfg = DistillConfig.from_dict(load_training_preset("near_miss_tracked_student")["distill"], "tracked")
+    teacher = cfg.build_teacher(2, load_robot_spec(), 0.1)
+    assert isinstance(teacher, TrackedDWAPolicy) and not teacher.reads_privileged
+    assert teacher.config.escape_drive_s == 0.0 and teacher.config.turnaround_angles_rad == ()
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
@@ -68,7 +77,7 @@ def test_the_student_presets_pin_the_teacher_they_were_measured_with():
         ({"teacher_settings": {"horizon": 3}}, "unknown privileged_dwa setting 'horizon'"),
         ({"teacher_settings": {"escape_drive_s": -1.0}}, "escape_drive_s must be >= 0"),
         ({"teacher_settings": [1]}, "privileged_dwa settings must be a mapping"),
-        ({"teacher": "dwa", "teacher_settings": {"margin_m": 0.2}}, "teacher_settings are privileged_dwa's"),
+        ({"teacher": "dwa", "teacher_settings": {"margin_m": 0.2}}, "teacher_settings are privileged_dwa's and"),
     ],
 )
 def test_bad_distill_settings_are_refused_in_one_line(change, message):

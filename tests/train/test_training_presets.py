@@ -21,6 +21,7 @@ from warehouse_mj_train.settings import rsl_rl_config
         ("near_miss_night_shift", "step", 0.0),
         ("near_miss_student", "step", 0.0),
         ("binary_student", "off", 0.0),
+        ("near_miss_tracked_student", "step", 0.0),
     ],
 )
 def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
@@ -53,6 +54,17 @@ def test_the_student_ablation_differs_only_in_the_near_miss_term():
     for key in set(near_miss) - {"description", "near_miss_advantage"}:
         assert near_miss[key] == binary[key], key
     assert binary["near_miss_advantage"]["lambda_schedule"]["lambda_max"] == 0.0
+
+
+def test_the_tracked_student_differs_from_near_miss_student_only_in_its_teacher():
+    student, tracked = (
+        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text())
+        for n in ("near_miss_student", "near_miss_tracked_student")
+    )
+    assert set(student) == set(tracked)
+    for key in set(student) - {"description", "distill"}:
+        assert student[key] == tracked[key], key
+    assert {**tracked["distill"], "teacher": "privileged_dwa"} == student["distill"]
 
 
 def test_the_operator_presets_differ_from_near_miss_only_in_the_near_miss_preset():
