@@ -36,6 +36,10 @@ judging escapes as short moves and adding turn-arounds took collisions from 14.2
 widening circle for a walker's diffusing heading, a check that every moving candidate leaves a
 safe stop, and trusting attentive people who noticed the robot did not help, and are not here.
 
+Where the people and AGVs come from is one method, ``predicted_obstacles``: ``tracked_dwa``
+(``warehouse_mj.planners.tracked_dwa``) overrides it with the lidar tracker's estimates and keeps
+everything else.
+
 This is the planner the method issue's probe described (DWA's command checked against people and
 AGVs predicted 3.5 s ahead, with slower and turning alternatives); its settings are defaults, not
 tuned on the evaluation set.
