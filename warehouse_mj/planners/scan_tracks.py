@@ -6,27 +6,37 @@ from what the robot has, the scan and its wheel odometry, so that a planner (``t
 student can act on obstacle motion without ground truth. It is the classical pipeline of a
 laser-based people tracker (segment, associate, filter), kept small:
 
-1. **Segment** each scan into clusters: consecutive returns (in beam order, the scan wrapping
-   round) closer than ``break_m`` to each other, bridging single dropped beams. A cluster no wider
-   than ``max_extent_m`` (a person, an AGV) is a candidate; longer ones are rack faces and walls.
-   Its position is the centroid of its returns.
-2. **Ego-motion**: existing tracks are carried into the new robot frame by the odometry (the robot
-   drove ``v dt`` along its mean heading and turned ``w dt`` since the last scan), then predicted
-   ahead at their velocity.
-3. **Associate** greedily, nearest first, within ``gate_m`` of a prediction; an unmatched
+1. **Segment** each scan into clusters: consecutive returns within ``max_range_m`` (in beam
+   order, the scan wrapping round) closer than ``break_m`` to each other, bridging single dropped
+   beams. A cluster no wider than ``max_extent_m`` (a person, an AGV) is a candidate; longer ones
+   are rack faces and walls. Its position is the centroid of its returns. Far returns are left
+   out because a cluster at the edge of the range changes shape from scan to scan: with them,
+   71% of the reported movers were ghosts, at a median 11.5 m.
+2. **Ego-motion**: existing tracks and the last ``history_scans`` scans are carried into the new
+   robot frame by the odometry (the robot drove ``v dt`` along its mean heading and turned
+   ``w dt``, both the mean of the last two readings), then the tracks are predicted ahead at
+   their velocity.
+3. **Scan differencing**: a return nearer, by ``moved_in_m``, than anything the scan
+   ``history_scans`` back saw in its beam or the two beside it is where something moved in. A
+   candidate's share of such returns, smoothed over its sightings, must reach ``dynamic_min`` for
+   its track to count as moving: a standing rack corner's centroid drifts as its visible face
+   changes, but its returns stay on the surface the old scan saw.
+4. **Associate** greedily, nearest first, within ``gate_m`` of a prediction; an unmatched
    candidate starts a track, a track unmatched for more than ``max_misses`` scans is dropped.
-4. **Filter**: an alpha-beta filter on the centroid. Velocities are world velocities expressed in
+5. **Filter**: an alpha-beta filter on the centroid. Velocities are world velocities expressed in
    the robot frame's axes (not relative to the moving robot), so a standing rack corner stays at
    about zero while the robot drives past it.
 
-A track is reported as moving once it was seen ``min_age`` times and its speed is at least
-``moving_speed_mps``: ``(N, K)`` positions, velocities, radii and a presence mask, nearest first.
-The per-environment loop is compiled with numba, as the near-miss monitor's scan work is
-(``warehouse_mj.scan_tracking``); its state is a few (N, K) arrays.
+A track is reported as moving once it was seen ``min_age`` times, its speed lies between
+``moving_speed_mps`` and ``max_speed_mps`` and its returns moved in: ``(N, K)`` positions,
+velocities, radii and a presence mask, in slot order. The per-environment loop is compiled with
+numba, as the near-miss monitor's scan work is (``warehouse_mj.scan_tracking``); its state is a
+few (N, K) arrays and the last scans.
 
 What it cannot know: an obstacle hidden behind another, the heading of a person who is about to
 turn, an AGV's track ahead. A centroid drifts when a cluster is partly occluded, which reads as
-motion; ``min_age`` and the speed threshold keep most of that out.
+motion; scan differencing, ``min_age`` and the speed bounds keep most of that out
+(``tools/tracker_quality.py``: 21% of reported movers are ghosts at nominal randomization).
 """
 
 from __future__ import annotations
@@ -67,8 +77,10 @@ class TrackerConfig:
             raise ValueError("TrackerConfig: break_m, max_extent_m and gate_m must be positive")
         if not (0.0 < self.alpha <= 1.0 and 0.0 <= self.beta <= 1.0):
             raise ValueError("TrackerConfig: alpha must lie in (0, 1] and beta in [0, 1]")
-        if self.max_tracks < 1 or self.min_points < 1 or self.min_age < 1 or self.max_misses < 0:
-            raise ValueError("TrackerConfig: max_tracks, min_points and min_age must be >= 1, max_misses >= 0")
+        if min(self.max_tracks, self.min_points, self.min_age, self.history_scans) < 1 or self.max_misses < 0:
+            raise ValueError(
+                "TrackerConfig: max_tracks, min_points, min_age and history_scans must be >= 1, max_misses >= 0"
+            )
 
 
 @njit(cache=True)
@@ -265,7 +277,7 @@ class ScanTracker:
         self.misses = np.zeros(shape, dtype=np.int64)
         self.alive = np.zeros(shape, dtype=bool)
         self.dynamic = np.zeros(shape)  # smoothed share of a track's returns that moved in (scan differencing)
-        history = (num_envs, max(cfg.history_scans, 1), robot.lidar_beams)
+        history = (num_envs, cfg.history_scans, robot.lidar_beams)
         self._hist_x, self._hist_y = np.zeros(history), np.zeros(history)
         self._hist_valid = np.zeros(history, dtype=bool)
         self._hist_head = np.zeros(num_envs, dtype=np.int64)
@@ -307,8 +319,8 @@ class ScanTracker:
     def moving(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(N, K) complex positions (m, robot frame), complex velocities (m/s), radii (m) and presence.
 
-        Only tracks seen ``min_age`` times and at least ``moving_speed_mps`` fast are present;
-        absent slots hold zeros.
+        Only tracks seen ``min_age`` times, between ``moving_speed_mps`` and ``max_speed_mps``
+        fast and whose returns moved in (``dynamic_min``) are present; absent slots hold zeros.
         """
         cfg = self.config
         velocity = self.vx + 1j * self.vy
