@@ -83,6 +83,23 @@ class TrackerConfig:
             )
 
 
+@njit(cache=True, inline="always")
+def _close(
+    n: int, fx: float, fy: float, lx: float, ly: float, sx: float, sy: float, flagged: int,
+    min_points: int, max_extent_m: float, count: int,
+    out_x: np.ndarray, out_y: np.ndarray, out_extent: np.ndarray, out_moved: np.ndarray,
+) -> int:  # fmt: skip
+    """End a cluster of ``n`` returns (first and last at f and l, sums s): a candidate if small; the new count."""
+    if n == 0:
+        return count
+    extent = math.sqrt((lx - fx) ** 2 + (ly - fy) ** 2)
+    if n >= min_points and extent <= max_extent_m and count < out_x.shape[0]:
+        out_x[count], out_y[count], out_extent[count] = sx / n, sy / n, extent
+        out_moved[count] = flagged / n
+        count += 1
+    return count
+
+
 @njit(cache=True)
 def _segment(
     x: np.ndarray, y: np.ndarray, valid: np.ndarray, moved_in: np.ndarray,
@@ -116,11 +133,8 @@ def _segment(
         b = (start + k) % beams
         if valid[b]:
             if n > 0 and (x[b] - lx) ** 2 + (y[b] - ly) ** 2 > break_m * break_m:
-                extent = math.sqrt((lx - fx) ** 2 + (ly - fy) ** 2)
-                if n >= min_points and extent <= max_extent_m and count < out_x.shape[0]:
-                    out_x[count], out_y[count], out_extent[count] = sx / n, sy / n, extent
-                    out_moved[count] = flagged / n
-                    count += 1
+                count = _close(n, fx, fy, lx, ly, sx, sy, flagged, min_points, max_extent_m, count,
+                               out_x, out_y, out_extent, out_moved)  # fmt: skip
                 n = 0
             if n == 0:
                 fx, fy, sx, sy, flagged = x[b], y[b], 0.0, 0.0, 0
@@ -133,20 +147,11 @@ def _segment(
         else:
             dropped += 1
             if dropped > 1 or k == beams:  # one dropped beam is bridged, two end the cluster
-                if n > 0:
-                    extent = math.sqrt((lx - fx) ** 2 + (ly - fy) ** 2)
-                    if n >= min_points and extent <= max_extent_m and count < out_x.shape[0]:
-                        out_x[count], out_y[count], out_extent[count] = sx / n, sy / n, extent
-                        out_moved[count] = flagged / n
-                        count += 1
+                count = _close(n, fx, fy, lx, ly, sx, sy, flagged, min_points, max_extent_m, count,
+                               out_x, out_y, out_extent, out_moved)  # fmt: skip
                 n = 0
-    if n > 0:
-        extent = math.sqrt((lx - fx) ** 2 + (ly - fy) ** 2)
-        if n >= min_points and extent <= max_extent_m and count < out_x.shape[0]:
-            out_x[count], out_y[count], out_extent[count] = sx / n, sy / n, extent
-            out_moved[count] = flagged / n
-            count += 1
-    return count
+    return _close(n, fx, fy, lx, ly, sx, sy, flagged, min_points, max_extent_m, count,
+                  out_x, out_y, out_extent, out_moved)  # fmt: skip
 
 
 @njit(cache=True)
