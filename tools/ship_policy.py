@@ -135,7 +135,7 @@ def training_command(settings: Mapping[str, Any], run_dir: Path, shipped_preset:
         f"--envs {settings['envs']}",
         f"--seed {settings['seed']}",
     ]
-    if settings.get("algorithm") == "ddpg":
+    if settings.get("algorithm", "ppo") != "ppo":
         parts.append(f"--minutes {settings['minutes']:g}")
     else:
         parts.append(f"--iterations {settings['iterations']}")
@@ -290,7 +290,8 @@ def ship(
     checkpoint = run_dir / checkpoint_name
     if not checkpoint.is_file():
         raise UserError(f"no checkpoint {checkpoint_name} in {run_dir}")
-    ddpg = settings.get("algorithm") == "ddpg"
+    algorithm = settings.get("algorithm", "ppo")
+    ddpg = algorithm != "ppo"  # SB3's DDPG, TD3 or SAC: one checkpoint layout
     facts = ddpg_facts(run_dir, checkpoint, settings) if ddpg else ppo_facts(run_dir, checkpoint, settings)
     evaluation = evaluation_rows(eval_summaries)
     shipped_preset = settings["preset"] in TRAINING.names()
@@ -314,7 +315,7 @@ def ship(
             "format": CARD_FORMAT,
             "version": CARD_VERSION,
             "name": name,
-            "algorithm": "ddpg" if ddpg else "ppo",
+            "algorithm": algorithm,
             "preset": settings["preset"],
             "preset_shipped": shipped_preset,
             "preset_description": settings.get("description") or _preset_description(settings["preset"]),
@@ -425,7 +426,7 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
     deploy = card["contract"]["deploy"]
     scan = deploy["scan"]
     low, high = deploy["action_low"], deploy["action_high"]
-    algorithm = "DDPG (Stable-Baselines3)" if card["algorithm"] == "ddpg" else "PPO (rsl-rl)"
+    algorithm = "PPO (rsl-rl)" if card["algorithm"] == "ppo" else f"{card['algorithm'].upper()} (Stable-Baselines3)"
     description = card["preset_description"] or "no description recorded"
     preset_note = "" if card["preset_shipped"] else " (a preset file of the run's own, not in training/presets/)"
     env = t["env"]
@@ -439,7 +440,7 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
     else:
         dirty = " (with uncommitted changes)" if commit.get("dirty") else ""
         commit_line = f"`{commit['sha']}`{dirty}, the shipping commit (the run did not record the one it started on)"
-    if card["algorithm"] == "ddpg":
+    if card["algorithm"] != "ppo":
         budget = (
             f"{_or_unknown(t['env_steps'], '{:,}')} env steps and {t['gradient_steps']:,} gradient steps in "
             f"{_or_unknown(t['minutes'], '{:.1f}')} min of the run's {t['budget']:g}-minute budget"

@@ -55,9 +55,9 @@ def run_train_bench(
     from warehouse_mj_train.trainer import Trainer
 
     settings = load_training_preset(preset, envs=envs)
-    if settings.get("algorithm") == "ddpg":
+    if settings.get("algorithm", "ppo") != "ppo":
         raise UserError(
-            f"bench --train times the PPO trainer's iterations; {preset} is a ddpg preset "
+            f"bench --train times the PPO trainer's iterations; {preset} is a {settings['algorithm']} preset "
             "(its progress.jsonl logs env-steps/s and gradient-steps/s)"
         )
     if processes > envs:

@@ -1,10 +1,11 @@
 """``warehouse-mj train``: PPO with the near-miss advantage from a preset, checkpointed and resumable.
 
-A preset with ``algorithm: ddpg`` (``ddpg_binary``, the paper's binary DDPG baseline) runs
-Stable-Baselines3's DDPG instead (``warehouse_mj_train.ddpg``) for the preset's environment
-steps within a wall-clock cap (``--minutes``, checkpoints every ``--checkpoint-minutes``); PPO
-presets run for ``--iterations`` and checkpoint every ``--checkpoint-every`` iterations. An
-option of the other algorithm is refused with one line. Stable-Baselines3 is imported only when a DDPG preset runs.
+A preset with ``algorithm: ddpg``, ``td3`` or ``sac`` (``ddpg_binary``, the paper's binary DDPG
+baseline; ``td3_binary`` and ``sac_binary``) runs Stable-Baselines3's algorithm instead
+(``warehouse_mj_train.off_policy``) for the preset's environment steps within a wall-clock cap
+(``--minutes``, checkpoints every ``--checkpoint-minutes``); PPO presets run for ``--iterations``
+and checkpoint every ``--checkpoint-every`` iterations. An option of the other kind is refused
+with one line. Stable-Baselines3 is imported only when an off-policy preset runs.
 
 The training side registers this command with the ``warehouse-mj`` CLI through the package entry
 point ``warehouse_mj.commands`` (pyproject.toml), so the simulation package never imports the
@@ -24,7 +25,7 @@ from warehouse_mj.errors import UserError
 
 HELP = (
     "train a policy with PPO and the near-miss advantage (presets: near_miss, near_miss_gae, binary, reward_shaped) "
-    "or the binary DDPG baseline (ddpg_binary)"
+    "or the binary off-policy baselines (ddpg_binary, the paper's; td3_binary, sac_binary)"
 )
 DEFAULT_CHECKPOINT_EVERY = 50  # PPO iterations
 
@@ -92,16 +93,24 @@ def run(args: argparse.Namespace) -> int:
         minutes=args.minutes,
         seed=args.seed,
     )
-    if settings.get("algorithm") == "ddpg":
+    algorithm = settings.get("algorithm", "ppo")
+    if algorithm != "ppo":
         if args.processes != 1:
-            raise UserError("--processes is for PPO presets; the ddpg baseline steps its environments in one process")
+            raise UserError(
+                f"--processes is for PPO presets; the {algorithm} baseline steps its environments in one process"
+            )
         if args.checkpoint_every is not None:
-            raise UserError("--checkpoint-every counts PPO iterations; a ddpg preset saves by --checkpoint-minutes")
+            raise UserError(
+                f"--checkpoint-every counts PPO iterations; a {algorithm} preset saves by --checkpoint-minutes"
+            )
         if args.checkpoint_minutes is not None:  # a resumable change: not in the run's fingerprint
             settings["checkpoint_minutes"] = args.checkpoint_minutes
-        return _run_ddpg(args, settings)
+        return _run_off_policy(args, settings)
     if args.checkpoint_minutes is not None:
-        raise UserError("--checkpoint-minutes is for ddpg presets; a PPO run saves every --checkpoint-every iterations")
+        raise UserError(
+            "--checkpoint-minutes is for off-policy (ddpg, td3, sac) presets; "
+            "a PPO run saves every --checkpoint-every iterations"
+        )
     if args.processes > settings["envs"]:
         raise UserError(f"--processes {args.processes} is more than the run's {settings['envs']} environments")
     return _run_ppo(args, settings)
@@ -153,19 +162,19 @@ def _run_ppo(args: argparse.Namespace, settings: dict) -> int:
     return 0
 
 
-def _run_ddpg(args: argparse.Namespace, settings: dict) -> int:
-    """The binary DDPG baseline (Stable-Baselines3): ``warehouse_mj_train.ddpg``."""
+def _run_off_policy(args: argparse.Namespace, settings: dict) -> int:
+    """The binary off-policy baselines (Stable-Baselines3 DDPG, TD3, SAC): ``warehouse_mj_train.off_policy``."""
     if args.iterations is not None:
-        raise UserError("--iterations counts PPO iterations; a ddpg preset's budget is --minutes")
+        raise UserError(f"--iterations counts PPO iterations; a {settings['algorithm']} preset's budget is --minutes")
     from tqdm import tqdm
 
-    from warehouse_mj_train.ddpg import ONNX_FILE, DdpgTrainer
+    from warehouse_mj_train.off_policy import ONNX_FILE, OffPolicyTrainer
 
-    trainer = DdpgTrainer(settings, args.out, resume=args.resume)
+    trainer = OffPolicyTrainer(settings, args.out, resume=args.resume)
     total_s = float(settings["minutes"]) * 60.0
     step_budget = settings.get("env_steps")
 
-    def done_so_far(trainer: DdpgTrainer) -> int:
+    def done_so_far(trainer: OffPolicyTrainer) -> int:
         """The bar's position: env steps when the preset budgets them (the usual end), else seconds."""
         if step_budget:
             return min(trainer.env_steps, step_budget)
@@ -179,7 +188,7 @@ def _run_ddpg(args: argparse.Namespace, settings: dict) -> int:
         dynamic_ncols=True,
     )
 
-    def on_progress(line: dict, trainer: DdpgTrainer, at_checkpoint: bool) -> None:
+    def on_progress(line: dict, trainer: OffPolicyTrainer, at_checkpoint: bool) -> None:
         bar.update(max(done_so_far(trainer) - bar.n, 0))
         summary = (
             f"success {_pct(line['rolling/success'])} collision {_pct(line['rolling/collision'])} "

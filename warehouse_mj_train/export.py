@@ -12,7 +12,7 @@ scan stack depth, the speed limits and the action box, from the robot's MJCF at 
 is what ``warehouse_mj.deploy.PolicyRunner`` rebuilds the observation from on a robot.
 
 ``export_policy_module`` is the one export path: the PPO checkpoints' ``export_onnx`` and the DDPG
-baseline's exporter (``warehouse_mj_train.ddpg``) both hand it a deployment module and its
+baseline's exporter (``warehouse_mj_train.off_policy``) both hand it a deployment module and its
 metadata, so every ``policy.onnx`` has the same inputs, output, metadata and checks.
 
 Importing this module costs nothing heavy: torch is imported by the exporters.
@@ -76,7 +76,7 @@ def export_policy_module(
 
     ``module`` is a deployment copy in eval mode on the CPU with ``forward(scan, *groups_1d) ->
     action`` already in the action box, ``get_dummy_inputs()`` and ``input_names`` (as
-    ``ScanModelExport`` and the DDPG baseline's ``DdpgActorExport``); ``meta`` is its policy
+    ``ScanModelExport`` and the DDPG baseline's ``Sb3ActorExport``); ``meta`` is its policy
     metadata (``warehouse_mj_train.checkpoint.policy_metadata``), written into the file with the
     robot's deploy block; ``source`` is the file it was exported from (a checkpoint: errors name
     it, the metadata keeps its name).

@@ -9,7 +9,7 @@ under the presets' fixed schedule, moved with the KL by rsl-rl's adaptive one), 
 (rsl-rl's), ``time/*`` and ``perf/env_steps_per_s``.
 ``progress.jsonl`` holds the same per iteration with the wall-clock minutes and env steps so far,
 the data of a learning curve; each line is flushed as it is written, so a killed run keeps them.
-The DDPG baseline (``warehouse_mj_train.ddpg``) writes its own figures through ``RunLogger.write``,
+The DDPG baseline (``warehouse_mj_train.off_policy``) writes its own figures through ``RunLogger.write``,
 with the same ``minutes``, ``env_steps``, ``rolling/*`` and ``perf/env_steps_per_s`` keys, so that
 ``tools/learning_curve.py`` reads both.
 

@@ -1,7 +1,9 @@
-"""The DDPG baseline's networks for Stable-Baselines3: the PPO presets' scan encoder, then SB3's MLPs.
+"""The off-policy baselines' networks for Stable-Baselines3: the PPO presets' scan encoder, then SB3's MLPs.
 
 SB3's TD3/DDPG policy is ``features extractor -> MLP`` for the actor (ending in tanh) and
-``[features, action] -> MLP -> Q`` for the critic. ``ScanFeaturesExtractor`` is the features
+``[features, action] -> MLP -> Q`` for the critic; SAC's actor is ``features extractor -> MLP``
+(``latent_pi``) then a mean (``mu``) and a log-std head, squashed by tanh, and its critics are
+TD3's. ``ScanFeaturesExtractor`` is the features
 extractor that makes it the same network as the PPO presets' ``ScanModel``
 (``warehouse_mj_train.models``): the scan history goes unnormalised through the same
 ``ScanEncoder`` class (circular 1D convs, near-field channels, max-pool by bearing, one linear
@@ -9,7 +11,7 @@ layer) with the same config keys (``encoder_channels``, ``encoder_kernel``, ``en
 ``encoder_pool_bins``, ``encoder_features``, ``near_field_m``, ``range_max_m`` from the robot's
 MJCF), and the proprio vector goes through rsl-rl's ``EmpiricalNormalization`` when
 ``obs_normalization`` is on; the MLP sees ``[normalised proprio, scan features]``, ScanModel's
-order. ``ddpg_policy_kwargs`` sets SB3's actor (``pi``) and critic (``qf``) MLPs to the preset's
+order. ``sb3_policy_kwargs`` sets SB3's actor (``pi``) and critic (``qf``) MLPs to the preset's
 ``hidden_dims`` and ``activation`` (rsl-rl's names: ``elu`` is ``nn.ELU``).
 
 What differs from the PPO side, and why:
@@ -20,12 +22,13 @@ What differs from the PPO side, and why:
   extractor: actor and critic do not share one, like ScanModel's actor and critic). rsl-rl
   updates its normaliser in train mode only; SB3 collects in eval mode, so the update switches the
   normaliser to train mode for the call.
-- The actor is deterministic: SB3 explores with Gaussian noise added to the tanh output (in its
-  [-1, 1] action units), where PPO samples a Gaussian before the squashing.
+- DDPG's and TD3's actor is deterministic: SB3 explores with Gaussian noise added to the tanh
+  output (in its [-1, 1] action units), where PPO samples a Gaussian before the squashing. SAC
+  samples its Gaussian before the tanh, as PPO does; it is deployed by its mean.
 - The critic is Q(s, a), SB3's ``ContinuousCritic``: the action (in [-1, 1]) is appended to the
   features in front of its MLP.
 
-``DdpgActorExport`` is the deterministic actor as the project's ONNX exporter wants it
+``Sb3ActorExport`` is the deterministic actor (SAC's mean) as the project's ONNX exporter wants it
 (``warehouse_mj_train.export.export_policy_module``): ``forward(scan, proprio) -> action`` in the
 action box, the encoder, normaliser and MLP deep-copied, SB3's final tanh and ``unscale_action``
 replaced by ``squash_actions`` of the pre-tanh output, which is the same map (tested).
@@ -44,8 +47,8 @@ from rsl_rl.utils import resolve_nn_activation
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from warehouse_mj_train.ddpg_settings import ENCODER_KEYS
 from warehouse_mj_train.models import ScanEncoder, squash_actions
+from warehouse_mj_train.off_policy_settings import ENCODER_KEYS
 
 
 class ScanFeaturesExtractor(BaseFeaturesExtractor):
@@ -103,18 +106,28 @@ class ScanFeaturesExtractor(BaseFeaturesExtractor):
             normalizer.train(was_training)
 
 
-def sync_normalization(policy: Any) -> None:
-    """Copy the actor's proprio statistics to the critic and both targets, after ``update_normalization``.
+# The actor class each algorithm's policy holds, named in an export's metadata.
+ACTOR_CLASSES = {
+    "ddpg": "stable_baselines3.td3.policies:Actor",
+    "td3": "stable_baselines3.td3.policies:Actor",
+    "sac": "stable_baselines3.sac.policies:Actor",
+}
 
-    ``policy`` is SB3's ``TD3Policy``. Polyak averaging touches parameters only (and SB3 copies
-    buffers named ``running_*``), so the normaliser's buffers are copied here, in full.
+
+def sync_normalization(policy: Any) -> None:
+    """Copy the actor's proprio statistics to the critic and the targets, after ``update_normalization``.
+
+    ``policy`` is SB3's ``TD3Policy`` (actor, critic and a target of each) or ``SACPolicy`` (no
+    actor target). Polyak averaging touches parameters only (and SB3 copies buffers named
+    ``running_*``), so the normaliser's buffers are copied here, in full.
     """
     source = policy.actor.features_extractor.proprio_normalizer.state_dict()
-    for net in (policy.actor_target, policy.critic, policy.critic_target):
-        net.features_extractor.proprio_normalizer.load_state_dict(source)
+    for name in ("actor_target", "critic", "critic_target"):
+        if (net := getattr(policy, name, None)) is not None:
+            net.features_extractor.proprio_normalizer.load_state_dict(source)
 
 
-def ddpg_policy_kwargs(network: Mapping[str, Any]) -> dict[str, Any]:
+def sb3_policy_kwargs(network: Mapping[str, Any]) -> dict[str, Any]:
     """SB3 ``policy_kwargs`` for a preset's ``network`` block: the extractor and both MLPs.
 
     ``hidden_dims`` gives the actor's (``pi``) and the critic's (``qf``) hidden layers, as the PPO
@@ -136,11 +149,12 @@ def ddpg_policy_kwargs(network: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-class DdpgActorExport(nn.Module):
-    """Deployment copy of SB3's deterministic DDPG actor: ``forward(scan, proprio) -> action`` in the box.
+class Sb3ActorExport(nn.Module):
+    """Deployment copy of SB3's DDPG/TD3 actor or SAC's mean: ``forward(scan, proprio) -> action`` in the box.
 
     Deep copies of the actor's extractor (encoder and proprio normaliser) and of its MLP without
-    the final tanh; the output is ``squash_actions(pre_tanh, low, high)``, which equals SB3's
+    the final tanh (TD3's ``mu`` less its Tanh; SAC's ``latent_pi`` then its mean head ``mu``); the
+    output is ``squash_actions(pre_tanh, low, high)``, which equals SB3's
     ``unscale_action(tanh(pre_tanh))`` (``low + (a + 1) / 2 * (high - low)``). Eval mode, CPU.
     The interface (``input_names``, ``get_dummy_inputs``, ``forward(scan, *groups_1d)``) is
     ``ScanModelExport``'s, so both go through one exporter.
@@ -152,13 +166,10 @@ class DdpgActorExport(nn.Module):
         super().__init__()
         extractor = actor.features_extractor
         if not isinstance(extractor, ScanFeaturesExtractor):
-            raise TypeError(f"the DDPG export needs a ScanFeaturesExtractor, got {type(extractor).__name__}")
-        layers = list(actor.mu)
-        if not layers or not isinstance(layers[-1], nn.Tanh):
-            raise TypeError("SB3's DDPG actor no longer ends with tanh: the export's squashing would be wrong")
+            raise TypeError(f"the SB3 actor export needs a ScanFeaturesExtractor, got {type(extractor).__name__}")
         self.encoder = copy.deepcopy(extractor.encoder)
         self.proprio_normalizer = copy.deepcopy(extractor.proprio_normalizer)
-        self.pre_tanh = copy.deepcopy(nn.Sequential(*layers[:-1]))
+        self.pre_tanh = copy.deepcopy(_pre_tanh(actor))
         self.scan_shape = extractor.scan_shape
         self.proprio_dim = extractor.proprio_dim
         self.register_buffer("action_low", torch.as_tensor(action_low, dtype=torch.float32).reshape(-1).clone())
@@ -181,4 +192,16 @@ class DdpgActorExport(nn.Module):
         return ["scan", "proprio"]
 
 
-__all__ = ["DdpgActorExport", "ScanFeaturesExtractor", "ddpg_policy_kwargs", "sync_normalization"]
+def _pre_tanh(actor: nn.Module) -> nn.Sequential:
+    """The actor's map from features to the action before SB3's tanh (see ``Sb3ActorExport``)."""
+    if hasattr(actor, "latent_pi"):  # SAC: tanh(mu(latent_pi(features))) is its deterministic action
+        if getattr(actor, "use_sde", False) or not isinstance(actor.mu, nn.Linear):
+            raise TypeError("the SAC export takes a plain Gaussian actor (no gSDE, no clipped mean)")
+        return nn.Sequential(*actor.latent_pi, actor.mu)
+    layers = list(actor.mu)
+    if not layers or not isinstance(layers[-1], nn.Tanh):
+        raise TypeError("SB3's TD3 actor no longer ends with tanh: the export's squashing would be wrong")
+    return nn.Sequential(*layers[:-1])
+
+
+__all__ = ["ACTOR_CLASSES", "Sb3ActorExport", "ScanFeaturesExtractor", "sb3_policy_kwargs", "sync_normalization"]

@@ -15,7 +15,7 @@ A preset (``training/presets/<name>.yaml``, or a user's copy) holds everything a
 - ``distill``: optional, a teacher-student stage before PPO (``warehouse_mj_train.distill``): the
   actor first imitates a planner that reads ground truth (DAgger), then PPO fine-tunes it;
 - ``algorithm``: optional, ``ppo``. A preset with ``algorithm: ddpg`` is the DDPG baseline's, with
-  settings of its own (``warehouse_mj_train.ddpg_settings``); both share ``check_env``,
+  settings of its own (``warehouse_mj_train.off_policy_settings``); both share ``check_env``,
   ``fill_range_max``, ``env_config`` and ``fingerprint`` from here.
 
 Command-line options override a few of them (``--envs``, ``--randomization``, ``--iterations``,

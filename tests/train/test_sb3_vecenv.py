@@ -18,7 +18,7 @@ from warehouse_mj.env import EnvConfig, WarehouseNavBatch
 from warehouse_mj.observation import ObservationSpec
 from warehouse_mj_train.models import ScanModel, squash_actions
 from warehouse_mj_train.presets import load_training_preset
-from warehouse_mj_train.sb3_models import DdpgActorExport, ScanFeaturesExtractor, ddpg_policy_kwargs
+from warehouse_mj_train.sb3_models import Sb3ActorExport, ScanFeaturesExtractor, sb3_policy_kwargs
 from warehouse_mj_train.sb3_vecenv import NavSb3VecEnv
 
 SMALL = EnvConfig(layout_preset="small", layout_seeds=(3,), density="high", threads=1)
@@ -38,7 +38,7 @@ def network():
 
 def _model(env: VecEnv, network: dict) -> DDPG:
     return DDPG(
-        "MultiInputPolicy", env, buffer_size=64, learning_starts=0, policy_kwargs=ddpg_policy_kwargs(network),
+        "MultiInputPolicy", env, buffer_size=64, learning_starts=0, policy_kwargs=sb3_policy_kwargs(network),
         seed=0, device="cpu",
     )  # fmt: skip
 
@@ -112,7 +112,7 @@ class _Outcomes(BaseCallback):
 def test_time_limits_reach_sb3_s_replay_buffer_as_truncations(vecenv):
     """The DDPG trainer's own model (``ddpg.build_model``) on the adapter: a time-out is stored done *and*
     truncated (SB3 bootstraps it from its terminal observation), a collision done and not truncated."""
-    from warehouse_mj_train.ddpg import build_model
+    from warehouse_mj_train.off_policy import build_model
 
     settings = load_training_preset("ddpg_binary", envs=4)
     settings["ddpg"].update(buffer_size=400, learning_starts=10_000, batch_size=8)  # random actions, no update
@@ -198,7 +198,7 @@ def test_the_export_module_is_sb3_s_deterministic_policy(vecenv, network):
     obs = vecenv.reset()
     low = torch.as_tensor(vecenv.env.action_low, dtype=torch.float32)
     high = torch.as_tensor(vecenv.env.action_high, dtype=torch.float32)
-    module = DdpgActorExport(model.actor, low, high)
+    module = Sb3ActorExport(model.actor, low, high)
     with torch.inference_mode():
         ours = module(torch.from_numpy(obs["scan"]), torch.from_numpy(obs["proprio"])).numpy()
     theirs, _ = model.predict(obs, deterministic=True)

@@ -183,7 +183,7 @@ def test_bad_input_is_one_line_and_exit_2_and_writes_nothing(tiny_run, tmp_path,
 
 
 def test_a_ddpg_run_ships_its_own_export_of_its_last_checkpoint(tmp_path):
-    from warehouse_mj_train.ddpg import DdpgTrainer
+    from warehouse_mj_train.off_policy import OffPolicyTrainer
     from warehouse_mj_train.presets import load_training_preset
 
     values = yaml.safe_load((PRESETS_DIR / "ddpg_binary.yaml").read_text())
@@ -193,7 +193,7 @@ def test_a_ddpg_run_ships_its_own_export_of_its_last_checkpoint(tmp_path):
     preset = tmp_path / "small_ddpg.yaml"
     preset.write_text(yaml.safe_dump(values))
     run = tmp_path / "run"
-    trainer = DdpgTrainer(load_training_preset(str(preset)), run)
+    trainer = OffPolicyTrainer(load_training_preset(str(preset)), run)
     try:
         last = json.loads(trainer.train().read_text())
     finally:

@@ -77,7 +77,7 @@ def test_the_onnx_acts_in_its_box_and_is_its_checkpoints_export(folder, episode_
     assert np.ptp(actions, axis=0).max() > 0.0  # it reacts to what it sees
 
     card = _card(folder)
-    if card["algorithm"] == "ddpg":  # SB3's zip exports only inside its trainer: the copy names its source
+    if card["algorithm"] != "ppo":  # SB3's zip exports only inside its trainer: the copy names its source
         assert zipfile.is_zipfile(folder / "checkpoint.zip")
         assert policy.graph.meta["source_checkpoint"] == card["checkpoint"]
         return

@@ -1,4 +1,9 @@
-"""The DDPG baseline's trainer: a few seconds of training, a checkpoint, a resume, and an ONNX the deploy side runs."""
+"""The off-policy trainer: a few seconds of training, a checkpoint, a resume, and an ONNX the deploy side runs.
+
+DDPG (the paper's baseline) has the full tour; TD3 and SAC, which share its loop, check what is
+their own: SB3's class, a resume that restores SAC's learned entropy coefficient, and an export
+that is SB3's deterministic action (SAC's mean).
+"""
 
 from __future__ import annotations
 
@@ -8,30 +13,32 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 import yaml
+from stable_baselines3 import SAC, TD3
 
 from warehouse_mj.deploy import OnnxPolicy
 from warehouse_mj.env import WarehouseNavBatch
 from warehouse_mj.errors import UserError
 from warehouse_mj_train import settings as run_settings
-from warehouse_mj_train.ddpg import DdpgTrainer, latest_checkpoint
+from warehouse_mj_train.off_policy import OffPolicyTrainer, latest_checkpoint
 from warehouse_mj_train.presets import PRESETS_DIR, load_training_preset
 
 
-def _small_preset(tmp_path: Path, minutes: float, env_steps: int | None = None) -> dict:
-    """ddpg_binary on a small layout, 4 envs, a small buffer and batch: a gradient step in a few milliseconds."""
-    values = yaml.safe_load((PRESETS_DIR / "ddpg_binary.yaml").read_text())
+def _small_preset(tmp_path: Path, minutes: float, env_steps: int | None = None, preset: str = "ddpg_binary") -> dict:
+    """A shipped off-policy preset on a small layout, 4 envs, a small buffer and batch: quick gradient steps."""
+    values = yaml.safe_load((PRESETS_DIR / f"{preset}.yaml").read_text())
     values["env"].update(layout_preset="small", layout_seeds=[3])
     values.update(envs=4, minutes=minutes, env_steps=env_steps, checkpoint_minutes=0.04, torch_threads=1)
-    values["ddpg"].update(buffer_size=4000, learning_starts=64, batch_size=32)
-    path = tmp_path / "small_ddpg.yaml"
+    values[values["algorithm"]].update(buffer_size=4000, learning_starts=64, batch_size=32)
+    path = tmp_path / f"small_{preset}.yaml"
     path.write_text(yaml.safe_dump(values))
     return load_training_preset(str(path))
 
 
 def _train(settings: dict, run: Path, resume: bool = False) -> dict:
     """Train to the budget; the newest checkpoint's state."""
-    trainer = DdpgTrainer(settings, run, resume=resume)
+    trainer = OffPolicyTrainer(settings, run, resume=resume)
     try:
         last = trainer.train()
     finally:
@@ -49,7 +56,7 @@ def test_a_short_run_checkpoints_resumes_and_exports_a_policy_the_deploy_side_ru
     assert [p.name for p in run.glob("replay_*.npz")] == [first["replay_buffer"]]  # older buffers deleted
 
     settings = _small_preset(tmp_path, minutes=0.12)  # a longer budget: the one change a resume accepts
-    resumed = DdpgTrainer(settings, run, resume=True)
+    resumed = OffPolicyTrainer(settings, run, resume=True)
     try:
         assert (resumed.env_steps, resumed.gradient_steps) == (first["env_steps"], first["gradient_steps"])
         assert resumed.replay_size == first["replay_size"]
@@ -102,12 +109,12 @@ def test_a_resume_with_nothing_left_exports_again_and_a_foreign_checkpoint_is_re
     path = found[1]
     path.write_text(json.dumps({**state, "settings_fingerprint": "another run"}))
     with pytest.raises(UserError, match="other settings") as info:
-        DdpgTrainer(settings, run, resume=True)
+        OffPolicyTrainer(settings, run, resume=True)
     assert "\n" not in str(info.value)
     path.write_text(json.dumps(state))
     (run / state["replay_buffer"]).write_bytes(b"not a replay buffer")
     with pytest.raises(UserError, match="replay buffer") as info:
-        DdpgTrainer(settings, run, resume=True)
+        OffPolicyTrainer(settings, run, resume=True)
     assert "\n" not in str(info.value)
 
 
@@ -119,3 +126,40 @@ def test_the_env_step_budget_ends_a_run_before_its_minutes_and_a_resume_may_exte
     assert state["elapsed_s"] < 5.0 * 60
     more = _train(_small_preset(tmp_path, minutes=5.0, env_steps=160), run, resume=True)
     assert more["env_steps"] == 160 and more["gradient_steps"] == state["gradient_steps"] + 2 * 40 // 4
+
+
+@pytest.mark.parametrize("preset, algorithm", [("td3_binary", TD3), ("sac_binary", SAC)])
+def test_td3_and_sac_train_resume_with_their_own_state_and_export_their_deterministic_action(
+    tmp_path, preset, algorithm
+):
+    run = tmp_path / "run"
+    settings = _small_preset(tmp_path, minutes=5.0, env_steps=200, preset=preset)
+    trainer = OffPolicyTrainer(settings, run)
+    try:
+        assert type(trainer.model) is algorithm
+        trainer.train(export=False)
+        names = ("log_ent_coef",) if preset == "sac_binary" else ()
+        saved = {name: getattr(trainer.model, name).detach().clone() for name in names}
+    finally:
+        trainer.close()
+    if saved:  # SAC's coefficient has learned: a resume that dropped it would restart from SB3's initial 1.0
+        assert float(saved["log_ent_coef"]) != 0.0
+    settings = _small_preset(tmp_path, minutes=5.0, env_steps=240, preset=preset)
+    resumed = OffPolicyTrainer(settings, run, resume=True)
+    try:
+        for name, value in saved.items():
+            assert torch.equal(getattr(resumed.model, name).detach(), value), name
+        assert resumed.gradient_steps > 0
+        last = json.loads(resumed.train().read_text())
+        assert last["env_steps"] == 240
+        meta = OnnxPolicy(run / "policy.onnx", num_envs=4).graph
+        assert meta.meta["extra"]["algorithm"] == settings["algorithm"]
+        batch = WarehouseNavBatch(run_settings.env_config(settings), 4)
+        try:
+            obs = batch.reset()
+            expected, _ = resumed.model.predict(obs, deterministic=True)
+            np.testing.assert_allclose(meta.run(obs), expected, atol=1e-4)
+        finally:
+            batch.close()
+    finally:
+        resumed.close()

@@ -1,11 +1,14 @@
-"""The paper's binary DDPG baseline: Stable-Baselines3's DDPG on the binary PPO's environment, for minutes.
+"""The off-policy baselines: Stable-Baselines3's DDPG (the paper's), TD3 and SAC on the binary PPO's environment.
 
-What is shared with the binary PPO (``training/presets/binary.yaml``) and what is DDPG's own is
-set out in ``warehouse_mj_train.ddpg_settings`` and ``warehouse_mj_train.sb3_models``; this module
-runs it. The algorithm is SB3's, unmodified (``stable_baselines3.DDPG`` with ``MultiInputPolicy``
-and the project's ``ScanFeaturesExtractor``) on ``NavSb3VecEnv`` over one ``WarehouseNavBatch``.
+DDPG is the paper's binary baseline; TD3 and SAC, its two successors in SB3, run through the same
+loop so that a result of DDPG's can be checked against them on the same experience. What is
+shared with the binary PPO (``training/presets/binary.yaml``) and what is each algorithm's own is
+set out in ``warehouse_mj_train.off_policy_settings`` and ``warehouse_mj_train.sb3_models``; this
+module runs them. The algorithms are SB3's, unmodified (``stable_baselines3.DDPG``, ``TD3`` or
+``SAC`` with ``MultiInputPolicy`` and the project's ``ScanFeaturesExtractor``) on ``NavSb3VecEnv``
+over one ``WarehouseNavBatch``.
 
-The loop calls ``DDPG.learn`` for one SB3 rollout at a time (``train_freq`` vectorised steps, then
+The loop calls the algorithm's ``learn`` for one SB3 rollout at a time (``train_freq`` vectorised steps, then
 its gradient steps) with ``reset_num_timesteps=False``, SB3's way to continue training, so that
 between two calls the model, its counters and its replay buffer agree; there it checks the
 wall-clock budget, writes progress and checkpoints. A callback (``_StepHook``) sees every step:
@@ -28,17 +31,18 @@ it updates the proprio normaliser (``sb3_models``) and collects the finished epi
   updating; ``tools/learning_curve.py`` reads it.
 - Checkpoints, every ``checkpoint_minutes`` and at the end, each file written atomically
   (``warehouse_mj.fileio``): ``replay_<env_steps>.npz`` (the replay buffer's filled rows, numpy
-  only), ``model_<env_steps>.zip`` (SB3's own format: ``DDPG.load`` opens it) and last
+  only), ``model_<env_steps>.zip`` (SB3's own format: ``DDPG.load``, ``TD3.load`` or ``SAC.load`` opens it) and last
   ``checkpoint_<env_steps>.json`` (the counters, the elapsed time, the episode counter and the two
   files' names), which is what makes a checkpoint whole: ``--resume`` takes the newest JSON whose
   files exist. Older replay buffers are deleted once a newer checkpoint is whole (they are up to
   1.7 GB each); models and JSONs are small and kept.
 - Resume rebuilds the model from the settings, loads its weights and optimiser states with SB3's
-  ``set_parameters`` (tensors only, ``torch.load(weights_only=True)``: no pickled objects are
-  loaded from the run folder), restores ``num_timesteps`` and the gradient-step count, refills the
-  replay buffer, and continues the episode sequence. Random streams (action noise, minibatch
+  ``set_parameters`` and its other tensors (SAC's learned entropy coefficient) from the same zip
+  (tensors only, ``torch.load(weights_only=True)``: no pickled objects are loaded from the run
+  folder), restores ``num_timesteps`` and the gradient-step count, refills the replay buffer, and
+  continues the episode sequence. Random streams (action noise, minibatch
   sampling) restart from the seed: a resumed run is not bit-identical to an unbroken one.
-- At the end, ``RUN/policy.onnx``: the deterministic actor through the project's exporter
+- At the end, ``RUN/policy.onnx``: the deterministic actor (SAC's: its mean action) through the project's exporter
   (``warehouse_mj_train.export.export_policy_module``), with the same inputs, output and deploy
   metadata as the PPO exports, so ``warehouse-mj eval --policy RUN/policy.onnx`` evaluates it.
 """
@@ -58,22 +62,24 @@ from typing import Any
 
 import numpy as np
 import torch
-from stable_baselines3 import DDPG
+from stable_baselines3 import DDPG, SAC, TD3
 from stable_baselines3.common.buffers import DictReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.save_util import load_from_zip_file, recursive_setattr
 
 from warehouse_mj.errors import UserError, one_line
 from warehouse_mj.fileio import open_atomic, write_bytes_atomic, write_text_atomic
 from warehouse_mj_train import settings as run_settings
 from warehouse_mj_train.runlog import ROLLING_WINDOW, RunLogger, prepare_run_dir, rolling_figures
-from warehouse_mj_train.sb3_models import DdpgActorExport, ddpg_policy_kwargs, sync_normalization
+from warehouse_mj_train.sb3_models import ACTOR_CLASSES, Sb3ActorExport, sb3_policy_kwargs, sync_normalization
 from warehouse_mj_train.sb3_vecenv import OBS_GROUPS, NavSb3VecEnv
 
 ONNX_FILE = "policy.onnx"
 PROGRESS_EVERY_S = 5.0  # wall seconds between progress lines (and one at every checkpoint)
-STATE_FORMAT = "warehouse-mj-ddpg-checkpoint"
+STATE_FORMAT = "warehouse-mj-ddpg-checkpoint"  # the name from when DDPG was the one algorithm, kept: old runs resume
 STATE_VERSION = 1
 _STATE = re.compile(r"^checkpoint_(\d+)\.json$")
 _BUFFER_ARRAYS = ("actions", "rewards", "dones", "timeouts")
@@ -99,16 +105,35 @@ def latest_checkpoint(run_dir: Path) -> tuple[int, Path] | None:
     return max(found) if found else None
 
 
-def build_model(settings: dict[str, Any], env: NavSb3VecEnv) -> DDPG:
-    """SB3's DDPG for the settings' ``ddpg`` and ``network`` blocks, on the CPU, seeded, logging to nothing.
+_CLASSES: dict[str, type[OffPolicyAlgorithm]] = {"ddpg": DDPG, "td3": TD3, "sac": SAC}
+
+
+def _own_arguments(algorithm: str, block: dict[str, Any]) -> dict[str, Any]:
+    """The arguments of SB3's ``algorithm`` beyond the shared ones: its exploration and target terms."""
+    if algorithm == "sac":
+        return {"ent_coef": block["ent_coef"], "target_entropy": block["target_entropy"]}
+    std = float(block["action_noise_std"])
+    own: dict[str, Any] = {
+        "action_noise": NormalActionNoise(mean=np.zeros(2), sigma=np.full(2, std)) if std > 0 else None
+    }
+    if algorithm == "td3":
+        own.update(
+            policy_delay=int(block["policy_delay"]),
+            target_policy_noise=float(block["target_policy_noise"]),
+            target_noise_clip=float(block["target_noise_clip"]),
+        )
+    return own
+
+
+def build_model(settings: dict[str, Any], env: NavSb3VecEnv) -> OffPolicyAlgorithm:
+    """SB3's algorithm for the settings' own block and ``network``, on the CPU, seeded, logging to nothing.
 
     The logger is SB3's with no outputs: the trainer reads the losses from it after each update
     and writes its own progress lines.
     """
-    d = settings["ddpg"]
-    std = float(d["action_noise_std"])
-    noise = NormalActionNoise(mean=np.zeros(2), sigma=np.full(2, std)) if std > 0 else None
-    model = DDPG(
+    algorithm = settings["algorithm"]
+    d = settings[algorithm]
+    model = _CLASSES[algorithm](
         "MultiInputPolicy",
         env,
         learning_rate=float(d["learning_rate"]),
@@ -119,11 +144,11 @@ def build_model(settings: dict[str, Any], env: NavSb3VecEnv) -> DDPG:
         gamma=float(d["gamma"]),
         train_freq=int(d["train_freq"]),
         gradient_steps=int(d["gradient_steps"]),
-        action_noise=noise,
-        policy_kwargs=ddpg_policy_kwargs(settings["network"]),
+        policy_kwargs=sb3_policy_kwargs(settings["network"]),
         seed=int(settings["seed"]),
         device="cpu",
         verbose=0,
+        **_own_arguments(algorithm, d),
     )
     model.set_logger(Logger(folder=None, output_formats=[]))
     return model
@@ -132,7 +157,7 @@ def build_model(settings: dict[str, Any], env: NavSb3VecEnv) -> DDPG:
 class _StepHook(BaseCallback):
     """Called by SB3 at every vectorised step: proprio statistics, finished episodes, collection time."""
 
-    def __init__(self, trainer: DdpgTrainer) -> None:
+    def __init__(self, trainer: OffPolicyTrainer) -> None:
         super().__init__(verbose=0)
         self.trainer = trainer
         self._rollout_start = 0.0
@@ -154,8 +179,8 @@ class _StepHook(BaseCallback):
         return True
 
 
-class DdpgTrainer:
-    """One DDPG training run in ``run_dir`` (see the module docstring)."""
+class OffPolicyTrainer:
+    """One off-policy (DDPG, TD3 or SAC) training run in ``run_dir`` (see the module docstring)."""
 
     def __init__(self, settings: dict[str, Any], run_dir: Path, resume: bool = False) -> None:
         self.settings = settings
@@ -195,7 +220,7 @@ class DdpgTrainer:
 
     @property
     def gradient_steps(self) -> int:
-        """Gradient steps so far (each: a critic and an actor update on a minibatch, and the Polyak step).
+        """Gradient steps so far (each: a critic update on a minibatch, the actor's as the algorithm says, Polyak).
 
         SB3's own counter (``_n_updates``, what it logs as ``train/n_updates``): it has no public accessor.
         """
@@ -209,7 +234,7 @@ class DdpgTrainer:
     # ----- the loop ----------------------------------------------------------------------------
     def train(
         self,
-        on_progress: Callable[[dict[str, Any], DdpgTrainer, bool], None] | None = None,
+        on_progress: Callable[[dict[str, Any], OffPolicyTrainer, bool], None] | None = None,
         export: bool = True,
     ) -> Path:
         """Train to ``minutes`` of training time or ``env_steps``, checkpointing; return the last checkpoint.
@@ -222,7 +247,7 @@ class DdpgTrainer:
         step_budget = settings.get("env_steps") or math.inf
         every_s = float(settings["checkpoint_minutes"]) * 60.0
         next_checkpoint_s = (math.floor(self.elapsed_s / every_s) + 1) * every_s
-        chunk = self.env.num_envs * int(settings["ddpg"]["train_freq"])
+        chunk = self.env.num_envs * int(settings[settings["algorithm"]]["train_freq"])
         hook = _StepHook(self)
         logger = RunLogger(self.run_dir, start_iteration=self.rollouts)
         stretch_start, elapsed_before = time.perf_counter(), self.elapsed_s
@@ -336,6 +361,10 @@ class DdpgTrainer:
         self.model.num_timesteps = int(state["env_steps"])
         self.model._n_updates = int(state["gradient_steps"])
         self.model._episode_num = int(state.get("episode_num", 0))
+        _, _, tensors = load_from_zip_file(self.run_dir / state["model"], device="cpu", load_data=False)
+        for name, tensor in (tensors or {}).items():  # SAC's log_ent_coef: set_parameters loads state dicts only
+            if tensor is not None:
+                recursive_setattr(self.model, f"{name}.data", tensor.data)
         _load_buffer(self.model.replay_buffer, self.run_dir / state["replay_buffer"], int(state["replay_size"]))
 
     # ----- the deployable policy ---------------------------------------------------------------
@@ -347,11 +376,12 @@ class DdpgTrainer:
         env = self.env.env
         low = torch.as_tensor(env.action_low, dtype=torch.float32)
         high = torch.as_tensor(env.action_high, dtype=torch.float32)
-        module = DdpgActorExport(self.model.actor, low, high)
+        algorithm = self.settings["algorithm"]
+        module = Sb3ActorExport(self.model.actor, low, high)
         space = self.env.observation_space
         meta = policy_metadata(
             {
-                "class_name": "stable_baselines3.td3.policies:Actor",
+                "class_name": ACTOR_CLASSES[algorithm],
                 "features_extractor": "warehouse_mj_train.sb3_models:ScanFeaturesExtractor",
                 **self.settings["network"],
             },
@@ -360,7 +390,7 @@ class DdpgTrainer:
             {g: list(space[g].shape) for g in OBS_GROUPS},
             obs_groups=list(OBS_GROUPS),
             extra={
-                "algorithm": "ddpg",
+                "algorithm": algorithm,
                 "stable_baselines3": version("stable-baselines3"),
                 "settings_fingerprint": run_settings.fingerprint(self.settings),
                 "env_steps": self.env_steps,
@@ -430,7 +460,7 @@ def _read_state(path: Path, settings: dict[str, Any]) -> dict[str, Any]:
     except (OSError, ValueError) as exc:
         raise UserError(f"{path} is unreadable: {one_line(exc)}") from None
     if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
-        raise UserError(f"{path} is not a warehouse-mj DDPG checkpoint")
+        raise UserError(f"{path} is not a warehouse-mj off-policy (DDPG, TD3, SAC) checkpoint")
     if not isinstance(state.get("version"), int) or state["version"] > STATE_VERSION:
         raise UserError(f"{path}: checkpoint version {state.get('version')!r} is newer than this code reads")
     if state.get("settings_fingerprint") != run_settings.fingerprint(settings):
@@ -444,4 +474,4 @@ def _remove_stale_temporaries(run_dir: Path) -> None:
         stale.unlink(missing_ok=True)
 
 
-__all__ = ["ONNX_FILE", "DdpgTrainer", "build_model", "latest_checkpoint"]
+__all__ = ["ONNX_FILE", "OffPolicyTrainer", "build_model", "latest_checkpoint"]
