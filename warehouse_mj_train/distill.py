@@ -102,10 +102,13 @@ class DistillConfig:
         return out
 
     def teacher_config(self) -> Any:
-        """privileged_dwa's config with ``teacher_settings`` applied (a UserError names a bad one)."""
+        """The planner's config (privileged_dwa's, which tracked_dwa shares) with ``teacher_settings`` applied.
+
+        A UserError names a bad setting and the teacher it was for.
+        """
         from warehouse_mj.planners.privileged_dwa import planner_config
 
-        return planner_config(self.teacher_settings, "distill.teacher_settings")
+        return planner_config(self.teacher_settings, "distill.teacher_settings", self.teacher)
 
     def build_teacher(self, num_envs: int, robot: Any, control_period_s: float) -> Any:
         """The teacher policy for ``num_envs`` environments: the named planner, with this recipe's settings."""

@@ -78,6 +78,7 @@ def test_the_tracked_teacher_takes_the_same_settings_and_reads_no_ground_truth()
         ({"teacher_settings": {"escape_drive_s": -1.0}}, "escape_drive_s must be >= 0"),
         ({"teacher_settings": [1]}, "privileged_dwa settings must be a mapping"),
         ({"teacher": "dwa", "teacher_settings": {"margin_m": 0.2}}, "teacher_settings are privileged_dwa's and"),
+        ({"teacher": "tracked_dwa", "teacher_settings": {"horizon": 3}}, "unknown tracked_dwa setting 'horizon'"),
     ],
 )
 def test_bad_distill_settings_are_refused_in_one_line(change, message):

@@ -95,11 +95,15 @@ class PrivilegedDWAConfig:
             raise ValueError("PrivilegedDWAConfig.slow_fractions must lie in (0, 1)")
 
 
-def planner_config(values: Any, source: str) -> PrivilegedDWAConfig:
-    """A config from a mapping of some of its fields (YAML lists become tuples); one-line UserError."""
+def planner_config(values: Any, source: str, planner: str = "privileged_dwa") -> PrivilegedDWAConfig:
+    """A config from a mapping of some of its fields (YAML lists become tuples); one-line UserError.
+
+    ``planner`` names the policy the settings are for in the errors (``tracked_dwa`` reads the
+    same config).
+    """
     if not isinstance(values, Mapping):
-        raise UserError(f"{source}: privileged_dwa settings must be a mapping, got {type(values).__name__}")
-    refuse_unknown_keys(values, (f.name for f in fields(PrivilegedDWAConfig)), "privileged_dwa", source)
+        raise UserError(f"{source}: {planner} settings must be a mapping, got {type(values).__name__}")
+    refuse_unknown_keys(values, (f.name for f in fields(PrivilegedDWAConfig)), planner, source)
     converted = {key: tuple(value) if isinstance(value, list) else value for key, value in values.items()}
     try:
         return PrivilegedDWAConfig(**converted)
