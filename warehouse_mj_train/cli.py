@@ -60,7 +60,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="PPO: worker processes that step the environments (default: 1; the same episodes and losses with any)",
     )
     parser.add_argument(
-        "--minutes", type=positive_minutes, help="DDPG: total training minutes, across --resume (default: the preset's)"
+        "--minutes",
+        type=positive_minutes,
+        help="DDPG, TD3, SAC: total training minutes, across --resume (default: the preset's)",
+    )
+    parser.add_argument(
+        "--env-steps",
+        type=positive_int,
+        help="DDPG, TD3, SAC: total environment steps, across --resume (default: the preset's env_steps)",
     )
     parser.add_argument("--seed", type=non_negative_int, help="training seed (default: the preset's, 0)")
     parser.add_argument(
@@ -71,7 +78,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--checkpoint-minutes",
         type=positive_minutes,
-        help="DDPG: training minutes between checkpoints (default: the preset's)",
+        help="DDPG, TD3, SAC: training minutes between checkpoints (default: the preset's)",
     )
     parser.add_argument("--resume", action="store_true", help="continue the run in --out from its newest checkpoint")
     parser.add_argument(
@@ -105,7 +112,11 @@ def run(args: argparse.Namespace) -> int:
             )
         if args.checkpoint_minutes is not None:  # a resumable change: not in the run's fingerprint
             settings["checkpoint_minutes"] = args.checkpoint_minutes
+        if args.env_steps is not None:  # likewise
+            settings["env_steps"] = args.env_steps
         return _run_off_policy(args, settings)
+    if args.env_steps is not None:
+        raise UserError("--env-steps is for off-policy (ddpg, td3, sac) presets; a PPO run's budget is --iterations")
     if args.checkpoint_minutes is not None:
         raise UserError(
             "--checkpoint-minutes is for off-policy (ddpg, td3, sac) presets; "

@@ -125,6 +125,8 @@ def test_each_algorithm_refuses_the_other_s_budget():
         (["--preset", "binary", "--minutes", "5"], "its budget is iterations, not minutes"),
         (["--preset", "ddpg_binary", "--minutes", "-1"], "--minutes"),
         (["--preset", "sac_binary", "--processes", "2"], "the sac baseline steps its environments in one process"),
+        (["--preset", "binary", "--env-steps", "5000"], "--env-steps is for off-policy"),
+        (["--preset", "td3_binary", "--env-steps", "0"], "--env-steps"),
     ],
 )
 def test_the_train_command_refuses_the_other_algorithm_s_options(tmp_path, capsys, args, message):

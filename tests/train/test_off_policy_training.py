@@ -128,6 +128,24 @@ def test_the_env_step_budget_ends_a_run_before_its_minutes_and_a_resume_may_exte
     assert more["env_steps"] == 160 and more["gradient_steps"] == state["gradient_steps"] + 2 * 40 // 4
 
 
+def test_the_train_command_s_env_steps_sets_the_budget_and_a_resume_may_extend_it(tmp_path, capsys):
+    from warehouse_mj.cli import main
+
+    values = yaml.safe_load((PRESETS_DIR / "td3_binary.yaml").read_text())
+    values["env"].update(layout_preset="small", layout_seeds=[3])
+    values.update(envs=4, torch_threads=1)
+    values["td3"].update(buffer_size=4000, learning_starts=64, batch_size=32)
+    preset = tmp_path / "small_td3.yaml"
+    preset.write_text(yaml.safe_dump(values))
+    run = tmp_path / "run"
+    common = ["train", "--preset", str(preset), "--out", str(run), "--no-progress"]
+    assert main([*common, "--env-steps", "120"]) == 0
+    assert latest_checkpoint(run)[0] == 120  # the preset's 2.3M replaced by the command's
+    assert main([*common, "--env-steps", "160", "--resume"]) == 0
+    assert latest_checkpoint(run)[0] == 160
+    assert "160 env steps" in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("preset, algorithm", [("td3_binary", TD3), ("sac_binary", SAC)])
 def test_td3_and_sac_train_resume_with_their_own_state_and_export_their_deterministic_action(
     tmp_path, preset, algorithm
