@@ -1,4 +1,4 @@
-"""tools/learning_curve.py: rows every N minutes, and lines logged before any episode finished."""
+"""tools/learning_curve.py: rows every N minutes or env steps, and lines logged before any episode finished."""
 
 from __future__ import annotations
 
@@ -33,3 +33,18 @@ def test_a_curve_with_an_early_line_of_no_episodes(tmp_path):
     assert rows[0].startswith("| 0.5 | 1 | 0.00M | - | - | - | 0.05 |")  # no episode had finished yet
     assert [row.split("|")[2].strip() for row in rows] == ["1", "60", "180"]  # the last line by each minute
     assert "| 40.0 | 60.0 | 2.00 |" in rows[-1]
+
+
+def test_rows_by_env_steps_and_bad_input_is_one_line(tmp_path):
+    lines = [_line(1, 0.5, None), _line(60, 1.5, 0.1), _line(120, 2.5, 0.3), _line(180, 3.0, 0.4)]
+    (tmp_path / "progress.jsonl").write_text("".join(json.dumps(line) + "\n" for line in lines))
+    result = subprocess.run(
+        [sys.executable, str(TOOL), str(tmp_path), "--every", "100000", "--by", "env_steps"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )  # env steps 1,536 / 92,160 / 184,320 / 276,480: the last line by 100k, 200k and 300k
+    assert [row.split("|")[2].strip() for row in result.stdout.splitlines()[2:]] == ["60", "120", "180"]
+    for args, message in (([str(tmp_path / "none")], "cannot read"), ([str(tmp_path), "--every", "0"], "positive")):
+        bad = subprocess.run([sys.executable, str(TOOL), *args], capture_output=True, text=True)
+        assert bad.returncode != 0 and message in bad.stderr and len(bad.stderr.strip().splitlines()) == 1

@@ -1,11 +1,13 @@
 """A run's learning curve from its ``progress.jsonl``: success, collision and near-misses against minutes and env steps.
 
 Reads the per-iteration lines ``warehouse-mj train`` writes and prints, at every ``--every``
-minutes of training wall time, the rolling figures (the last 200 finished episodes), lambda and
-the env steps so far, as a markdown table (``--json`` for JSON instead). A DDPG baseline run
-(``ddpg_binary``) has no lambda (``-``); its lines also hold ``gradient_steps`` (``--json``).
+minutes of training wall time (or, with ``--by env_steps``, every ``--every`` environment steps:
+how runs of different speeds and algorithms are compared on the same experience), the rolling
+figures (the last 200 finished episodes), lambda and the env steps so far, as a markdown table
+(``--json`` for JSON instead). An off-policy run (``ddpg_binary``, ``td3_binary``,
+``sac_binary``) has no lambda (``-``); its lines also hold ``gradient_steps`` (``--json``).
 
-    .venv/bin/python tools/learning_curve.py runs/NAME [--every 2] [--json]
+    .venv/bin/python tools/learning_curve.py runs/NAME [--every 2] [--by minutes|env_steps] [--json]
 """
 
 from __future__ import annotations
@@ -15,16 +17,20 @@ import json
 from pathlib import Path
 
 
-def curve(run_dir: Path, every_min: float) -> list[dict]:
-    """One row per ``every_min`` minutes: the last iteration logged by then."""
-    lines = [json.loads(line) for line in (run_dir / "progress.jsonl").read_text().splitlines() if line.strip()]
-    rows, mark = [], every_min
+def curve(run_dir: Path, every: float, by: str = "minutes") -> list[dict]:
+    """One row per ``every`` of ``by`` (``minutes`` or ``env_steps``): the last line logged by then."""
+    path = run_dir / "progress.jsonl"
+    try:
+        lines = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    except (OSError, ValueError) as exc:
+        raise SystemExit(f"learning_curve: cannot read {path}: {exc}") from None
+    rows, mark = [], every
     for line, following in zip(lines, [*lines[1:], None], strict=True):
-        if following is None or following["minutes"] > mark:
-            if line["minutes"] >= mark - every_min:
+        if following is None or following[by] > mark:
+            if line[by] >= mark - every:
                 rows.append(line)
-            while following is not None and following["minutes"] > mark:
-                mark += every_min
+            while following is not None and following[by] > mark:
+                mark += every
     return rows
 
 
@@ -46,10 +52,13 @@ def _lambda(row: dict) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
-    parser.add_argument("--every", type=float, default=2.0, help="minutes between rows (default 2)")
+    parser.add_argument("--every", type=float, default=2.0, help="minutes (or env steps, --by) between rows (default 2)")
+    parser.add_argument("--by", choices=("minutes", "env_steps"), default="minutes", help="what --every counts")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    rows = curve(args.run, args.every)
+    if not args.every > 0:
+        raise SystemExit(f"learning_curve: --every must be positive, got {args.every:g}")
+    rows = curve(args.run, args.every, args.by)
     if args.json:
         print(json.dumps(rows, indent=1))
         return
