@@ -52,7 +52,7 @@ def _lambda(row: dict) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
-    parser.add_argument("--every", type=float, default=2.0, help="minutes (or env steps, --by) between rows (default 2)")
+    parser.add_argument("--every", type=float, default=2.0, help="minutes or env steps (--by) between rows (default 2)")
     parser.add_argument("--by", choices=("minutes", "env_steps"), default="minutes", help="what --every counts")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
