@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -173,3 +174,32 @@ def test_an_unwritable_output_folder_is_refused(capsys):
     """/proc takes no new files, even from root: the probe tries, as permission bits cannot tell."""
     code, err = _exit_code_and_stderr(["layout", "--seed", "1", "--out", "/proc/warehouse_mj_test/run"], capsys)
     assert code == 2 and err.count("\n") == 1 and "cannot write /proc/warehouse_mj_test/run: /proc" in err
+
+
+def test_a_reader_that_closes_stdout_early_ends_the_command_quietly():
+    """``warehouse-mj eval --compare ... | head``: the reader gone is exit 141 (as SIGPIPE), stderr empty."""
+    # a command whose report is longer than a pipe's buffer, run with stdout's reader already gone
+    code = (
+        "import sys; import warehouse_mj.cli.layout as command; from warehouse_mj.cli import main; "
+        "command.run = lambda args: print('row\\n' * 50_000); "
+        "sys.exit(main(['layout', '--seed', '1', '--out', 'unused']))"
+    )
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        result = subprocess.run([sys.executable, "-c", code], stdout=write_end, stderr=subprocess.PIPE, text=True)
+    finally:
+        os.close(write_end)
+    assert result.stderr == ""
+    assert result.returncode == 141
+
+
+def test_a_broken_pipe_that_is_not_stdout_is_still_an_internal_error(monkeypatch, capsys):
+    import warehouse_mj.cli.layout as layout_command
+
+    def broken(args):
+        raise BrokenPipeError("a worker's pipe")
+
+    monkeypatch.setattr(layout_command, "run", broken)
+    code, err = _exit_code_and_stderr(["layout", "--seed", "1", "--out", "x"], capsys)
+    assert code == 1 and "internal error: BrokenPipeError" in err and err.count("\n") == 1

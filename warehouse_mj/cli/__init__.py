@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import select
 import sys
 import tempfile
 import traceback
@@ -75,7 +76,34 @@ def build_parser() -> OneLineParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script; returns the exit code."""
+    """Entry point of the console script; returns the exit code.
+
+    A reader that closes standard output early (``warehouse-mj eval --compare ... | head``) ends
+    the command quietly with 141, as a shell's SIGPIPE would, rather than as an internal error.
+    """
+    try:
+        return _run_command(argv)
+    except BrokenPipeError:
+        if not _stdout_is_broken():
+            raise
+        # Point stdout at /dev/null so that the interpreter's last flush finds nothing to complain about.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+
+
+def _stdout_is_broken() -> bool:
+    """Whether standard output is a pipe whose reader has gone (poll says POLLERR), not some other pipe."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # replaced by a stream without a descriptor (tests)
+        return False
+    poller = select.poll()
+    poller.register(fd, select.POLLOUT)
+    return any(events & select.POLLERR for _, events in poller.poll(0))
+
+
+def _run_command(argv: list[str] | None) -> int:
+    """Parse ``argv`` and run its command, with one-line errors for bad input and bugs."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -90,15 +118,25 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"warehouse-mj {args.command}: interrupted\n")
         return 130
-    except Exception as exc:  # a bug, not bad input: one line for the user, the traceback kept for the report
-        if os.environ.get("WAREHOUSE_MJ_TRACEBACK"):
-            raise
-        report = _save_traceback()
-        sys.stderr.write(
-            f"warehouse-mj {args.command}: internal error: {type(exc).__name__}: {exc} "
-            f"(a bug; traceback in {report}, please report it)\n"
-        )
-        return 1
+    except BrokenPipeError:
+        if _stdout_is_broken():
+            raise  # the reader has gone: main ends quietly
+        return _internal_error(args.command)
+    except Exception:  # a bug, not bad input: one line for the user, the traceback kept for the report
+        return _internal_error(args.command)
+
+
+def _internal_error(command: str) -> int:
+    """Report the exception being handled as a bug: one line, the traceback saved to a file; exit 1."""
+    exc = sys.exc_info()[1]
+    if os.environ.get("WAREHOUSE_MJ_TRACEBACK"):
+        raise
+    report = _save_traceback()
+    sys.stderr.write(
+        f"warehouse-mj {command}: internal error: {type(exc).__name__}: {exc} "
+        f"(a bug; traceback in {report}, please report it)\n"
+    )
+    return 1
 
 
 def _save_traceback() -> str:
