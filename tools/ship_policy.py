@@ -123,6 +123,33 @@ def ddpg_facts(run_dir: Path, checkpoint: Path, settings: Mapping[str, Any]) -> 
     return {"iterations": None, "gradient_steps": int(state["gradient_steps"]), **facts}
 
 
+def distill_facts(run_dir: Path, settings: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The distillation stage a student run began with (its ``distill.json``), or None for a run without one.
+
+    The stage's env steps are its samples (one per environment and control step, the teacher's
+    round included) and its minutes the wall time to the end of its last round; they come before
+    the PPO stage's, which ``progress.jsonl`` counts from zero.
+    """
+    if "distill" not in settings:
+        return None
+    from warehouse_mj_train.distill import LOG_FILE, DistillConfig
+
+    teacher = DistillConfig.from_dict(settings["distill"], str(run_dir / SETTINGS_NAME)).teacher
+    path = run_dir / LOG_FILE
+    rounds = read_json(path, "the distillation stage's log (distill.json)")
+    needed = {"round", "driver", "samples", "minutes", "success", "collision", "loss"}
+    if not (isinstance(rounds, list) and rounds and all(isinstance(r, dict) and needed <= set(r) for r in rounds)):
+        raise UserError(f"{path} is not a distillation log (one record per DAgger round, made by warehouse-mj train)")
+    last = rounds[-1]
+    return {
+        "teacher": teacher,
+        "dagger_rounds": len(rounds) - 1,  # after the round the teacher drives
+        "env_steps": int(last["samples"]),
+        "minutes": round(float(last["minutes"]), 2),
+        "last_round": {"success": last["success"], "collision": last["collision"], "loss": last["loss"]},
+    }
+
+
 def training_command(settings: Mapping[str, Any], run_dir: Path, shipped_preset: bool) -> str:
     """The ``warehouse-mj train`` command that makes this run (its every override spelled out)."""
     preset = settings["preset"] if shipped_preset else f"{settings['preset']}.yaml"
@@ -329,6 +356,7 @@ def ship(
                 "budget": settings.get("minutes" if ddpg else "iterations"),
                 "budget_unit": "minutes" if ddpg else "iterations",
                 **facts,
+                "distillation": None if ddpg else distill_facts(run_dir, settings),
                 "env": dict(settings["env"]),
             },
             "commit": commit_of(settings, run_commit, run_dir),
@@ -399,6 +427,45 @@ def _preset_description(preset: str) -> str | None:
     return load_preset(TRAINING, preset).values.get("description")
 
 
+def _distillation_lines(
+    stage: Mapping[str, Any] | None, budget: str, rate: str, ppo_minutes: float | None
+) -> list[str]:
+    """The card's budget lines: the PPO run's, after a student run's distillation stage and the total."""
+    if stage is None:
+        return [f"- Budget: {budget}; median {rate} env-steps/s"]
+    last = stage["last_round"]
+    total = "unknown" if ppo_minutes is None else f"{stage['minutes'] + ppo_minutes:.1f}"
+    return [
+        f"- Distillation (stage 1): DAgger from `{stage['teacher']}`, the teacher's round and "
+        f"{stage['dagger_rounds']} rounds the student drove, {stage['env_steps']:,} env steps, "
+        f"{stage['minutes']:.1f} min; the last round: {_share(last['success'])} success, "
+        f"{_share(last['collision'])} collisions on the training layouts, "
+        f"fit loss {last['loss']:.3f}",
+        f"- PPO fine-tuning (stage 2): {budget}; median {rate} env-steps/s",
+        f"- Both stages: {total} min",
+    ]
+
+
+def _share(value: float | None) -> str:
+    return "no episode ended" if value is None else f"{100.0 * value:.1f}%"
+
+
+def _scan_history(stack: int, spacing: int, period_s: float) -> str:
+    """What the scan input holds in words: consecutive scans, or scans ``spacing`` control periods apart."""
+    if spacing <= 1:
+        return f"the last {stack} lidar scans"
+    return f"{stack} lidar scans {spacing * period_s:g} s apart (every {spacing} control periods)"
+
+
+def _last_command_text(fields: Sequence[str]) -> str:
+    """The proprioception's last-command fields in words, or nothing for a policy that does not read them."""
+    from warehouse_mj.observation import LAST_COMMAND_FIELDS
+
+    if tuple(fields[-len(LAST_COMMAND_FIELDS) :]) != LAST_COMMAND_FIELDS:
+        return ""
+    return "; then the last command sent, on the same two scales"
+
+
 def _display_path(folder: Path) -> str:
     """The folder as the card's commands should name it: relative to the project when inside it."""
     try:
@@ -451,6 +518,8 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
             f"{_or_unknown(t['env_steps'], '{:,}')} env steps, {_or_unknown(t['minutes'], '{:.1f}')} min wall time"
         )
     rate = _or_unknown(t["median_env_steps_per_s"], "{:,.0f}")
+    period = card["contract"]["control_period_s"]
+    spacing = int(deploy.get("scan_spacing_steps", 1))  # cards before the field: consecutive scans
     onnx = f"{folder}/{ONNX_NAME}"
     lines = [
         f"# {card['name']}: a shipped {algorithm} policy",
@@ -473,18 +542,19 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
         f"- Command: `{t['command']}`",
         f"- Seed {t['seed']}, {t['envs']} environments; {layouts}, {env['density']} density, "
         f"`{env['randomization']}` randomization, people `{env['people_behaviour']}`",
-        f"- Budget: {budget}; median {rate} env-steps/s",
+        *_distillation_lines(t.get("distillation"), budget, rate, t["minutes"]),
         f"- Commit: {commit_line}",
         "",
         "## Observation and action",
         "",
-        f"- `scan` [batch, {scan['stack']}, {scan['beams']}] float32: the last {scan['stack']} lidar scans, "
+        f"- `scan` [batch, {scan['stack']}, {scan['beams']}] float32: {_scan_history(scan['stack'], spacing, period)}, "
         f"oldest first, {scan['beams']} beams from {scan['angle_min_rad']:.4f} rad every "
         f"{scan['angle_increment_rad']:.6f} rad, ranges clipped to [{scan['range_min_m']:g}, "
         f"{scan['range_max_m']:g}] m and divided by {scan['range_max_m']:g} (no return reads 1)",
         f"- `proprio` [batch, {len(deploy['proprio_fields'])}] float32: "
         f"{', '.join(deploy['proprio_fields'])} (speed / {deploy['max_linear_speed_mps']:g} m/s, "
-        f"yaw rate / {deploy['max_angular_speed_radps']:g} rad/s, subgoal in the robot frame)",
+        f"yaw rate / {deploy['max_angular_speed_radps']:g} rad/s, subgoal in the robot frame"
+        f"{_last_command_text(deploy['proprio_fields'])})",
         f"- `action` [batch, 2]: v in [{low[0]:g}, {high[0]:g}] m/s, w in [{low[1]:g}, {high[1]:g}] rad/s, "
         f"every {card['contract']['control_period_s']:g} s",
         "",

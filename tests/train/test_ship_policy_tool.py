@@ -244,3 +244,45 @@ def test_recard_rewrites_the_evaluation_and_keeps_every_shipped_file(tiny_run, t
                             capture_output=True, text=True, timeout=300)  # fmt: skip
     assert result.returncode == 2 and "does not match its card" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_student_run_s_card_gives_its_distillation_stage_and_what_its_policy_reads(tmp_path):
+    """near_miss_student's two stages: the DAgger stage's teacher, rounds, env steps and minutes, then PPO's."""
+    values = yaml.safe_load((PRESETS_DIR / "near_miss_student.yaml").read_text())
+    values["env"].update(layout_preset="small", layout_seeds=[3])
+    values["rollout_steps"] = 8
+    values["ppo"]["num_mini_batches"] = 2
+    values["distill"].update(rounds=1, steps_per_round=20, epochs=1, critic_warmup_iterations=1)
+    preset = tmp_path / "small_student.yaml"
+    preset.write_text(yaml.safe_dump(values))
+    run = tmp_path / "run"
+    _run("train", "--preset", str(preset), "--iterations", "2", "--envs", "4", "--no-progress", "--out", str(run))
+    policies = tmp_path / "policies"
+    result = _ship(run, "--checkpoint", "model_1.pt", "--name", "student", "--policies-dir", str(policies))
+    assert result.returncode == 0, result.stderr
+    card = json.loads((policies / "student" / "card.json").read_text())
+    rounds = json.loads((run / "distill.json").read_text())
+    stage = card["training"]["distillation"]
+    assert stage["teacher"] == "privileged_dwa" and stage["dagger_rounds"] == 1
+    assert stage["env_steps"] == rounds[-1]["samples"] == 2 * 20 * 4
+    assert stage["minutes"] == round(rounds[-1]["minutes"], 2)
+    assert card["training"]["iterations"] == 2 and card["training"]["env_steps"] == 2 * 4 * 8
+    text = (policies / "student" / "model_card.md").read_text()
+    for fact in ("DAgger from `privileged_dwa`", "1 rounds the student drove", "160 env steps", "PPO fine-tuning",
+                 "3 lidar scans 0.3 s apart", "then the last command sent"):  # fmt: skip
+        assert fact in text, fact
+
+    # a torn distillation log is one line, and nothing is shipped
+    (run / "distill.json").write_text("[{}]")
+    result = _ship(run, "--checkpoint", "model_1.pt", "--name", "again", "--policies-dir", str(policies))
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert "is not a distillation log" in result.stderr and not (policies / "again").exists()
+
+
+def test_a_plain_run_s_card_reads_consecutive_scans_and_no_last_command(tiny_run, tmp_path):
+    result = _ship(tiny_run, "--checkpoint", "model_1.pt", "--name", "plain", "--policies-dir", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    card = json.loads((tmp_path / "plain" / "card.json").read_text())
+    assert card["training"]["distillation"] is None
+    text = (tmp_path / "plain" / "model_card.md").read_text()
+    assert "the last 3 lidar scans" in text and "last command" not in text and "Distillation" not in text
