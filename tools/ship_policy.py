@@ -427,23 +427,32 @@ def _preset_description(preset: str) -> str | None:
     return load_preset(TRAINING, preset).values.get("description")
 
 
-def _distillation_lines(
-    stage: Mapping[str, Any] | None, budget: str, rate: str, ppo_minutes: float | None
-) -> list[str]:
-    """The card's budget lines: the PPO run's, after a student run's distillation stage and the total."""
+def _distillation_lines(stage: Mapping[str, Any] | None, t: Mapping[str, Any], rate: str) -> list[str]:
+    """The card's budget lines: the PPO run's, or a student run's two stages and their total.
+
+    ``progress.jsonl`` counts minutes from the run's start, the distillation stage included, and
+    env steps from the first PPO iteration; the PPO stage's minutes are the difference.
+    """
     if stage is None:
-        return [f"- Budget: {budget}; median {rate} env-steps/s"]
+        return [f"- Budget: {_ppo_budget(t, t['minutes'])}; median {rate} env-steps/s"]
     last = stage["last_round"]
-    total = "unknown" if ppo_minutes is None else f"{stage['minutes'] + ppo_minutes:.1f}"
+    ppo_minutes = None if t["minutes"] is None else max(0.0, t["minutes"] - stage["minutes"])
+    env_steps = None if t["env_steps"] is None else stage["env_steps"] + t["env_steps"]
     return [
         f"- Distillation (stage 1): DAgger from `{stage['teacher']}`, the teacher's round and "
         f"{stage['dagger_rounds']} rounds the student drove, {stage['env_steps']:,} env steps, "
         f"{stage['minutes']:.1f} min; the last round: {_share(last['success'])} success, "
-        f"{_share(last['collision'])} collisions on the training layouts, "
-        f"fit loss {last['loss']:.3f}",
-        f"- PPO fine-tuning (stage 2): {budget}; median {rate} env-steps/s",
-        f"- Both stages: {total} min",
+        f"{_share(last['collision'])} collisions on the training layouts, fit loss {last['loss']:.3f}",
+        f"- PPO fine-tuning (stage 2): {_ppo_budget(t, ppo_minutes)}; median {rate} env-steps/s",
+        f"- Both stages: {_or_unknown(env_steps, '{:,}')} env steps, {_or_unknown(t['minutes'], '{:.1f}')} min",
     ]
+
+
+def _ppo_budget(t: Mapping[str, Any], minutes: float | None) -> str:
+    return (
+        f"{t['iterations']:,} iterations of the run's {t['budget']:,}, "
+        f"{_or_unknown(t['env_steps'], '{:,}')} env steps, {_or_unknown(minutes, '{:.1f}')} min wall time"
+    )
 
 
 def _share(value: float | None) -> str:
@@ -507,17 +516,15 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
     else:
         dirty = " (with uncommitted changes)" if commit.get("dirty") else ""
         commit_line = f"`{commit['sha']}`{dirty}, the shipping commit (the run did not record the one it started on)"
-    if card["algorithm"] != "ppo":
-        budget = (
-            f"{_or_unknown(t['env_steps'], '{:,}')} env steps and {t['gradient_steps']:,} gradient steps in "
-            f"{_or_unknown(t['minutes'], '{:.1f}')} min of the run's {t['budget']:g}-minute budget"
-        )
-    else:
-        budget = (
-            f"{t['iterations']:,} iterations of the run's {t['budget']:,}, "
-            f"{_or_unknown(t['env_steps'], '{:,}')} env steps, {_or_unknown(t['minutes'], '{:.1f}')} min wall time"
-        )
     rate = _or_unknown(t["median_env_steps_per_s"], "{:,.0f}")
+    if card["algorithm"] != "ppo":
+        budget_lines = [
+            f"- Budget: {_or_unknown(t['env_steps'], '{:,}')} env steps and {t['gradient_steps']:,} gradient "
+            f"steps in {_or_unknown(t['minutes'], '{:.1f}')} min of the run's {t['budget']:g}-minute budget; "
+            f"median {rate} env-steps/s"
+        ]
+    else:
+        budget_lines = _distillation_lines(t.get("distillation"), t, rate)
     period = card["contract"]["control_period_s"]
     spacing = int(deploy.get("scan_spacing_steps", 1))  # cards before the field: consecutive scans
     onnx = f"{folder}/{ONNX_NAME}"
@@ -542,7 +549,7 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
         f"- Command: `{t['command']}`",
         f"- Seed {t['seed']}, {t['envs']} environments; {layouts}, {env['density']} density, "
         f"`{env['randomization']}` randomization, people `{env['people_behaviour']}`",
-        *_distillation_lines(t.get("distillation"), budget, rate, t["minutes"]),
+        *budget_lines,
         f"- Commit: {commit_line}",
         "",
         "## Observation and action",

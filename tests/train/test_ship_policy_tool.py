@@ -267,9 +267,12 @@ def test_a_student_run_s_card_gives_its_distillation_stage_and_what_its_policy_r
     assert stage["env_steps"] == rounds[-1]["samples"] == 2 * 20 * 4
     assert stage["minutes"] == round(rounds[-1]["minutes"], 2)
     assert card["training"]["iterations"] == 2 and card["training"]["env_steps"] == 2 * 4 * 8
+    progress = [json.loads(line) for line in (run / "progress.jsonl").read_text().splitlines()]
+    assert progress[-1]["minutes"] >= stage["minutes"]  # the run's minutes count the stage in
     text = (policies / "student" / "model_card.md").read_text()
     for fact in ("DAgger from `privileged_dwa`", "1 rounds the student drove", "160 env steps", "PPO fine-tuning",
-                 "3 lidar scans 0.3 s apart", "then the last command sent"):  # fmt: skip
+                 "3 lidar scans 0.3 s apart", "then the last command sent",
+                 f"Both stages: {160 + 64:,} env steps, {progress[-1]['minutes']:.1f} min"):  # fmt: skip
         assert fact in text, fact
 
     # a torn distillation log is one line, and nothing is shipped
