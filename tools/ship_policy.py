@@ -430,8 +430,9 @@ def _preset_description(preset: str) -> str | None:
 def _distillation_lines(stage: Mapping[str, Any] | None, t: Mapping[str, Any], rate: str) -> list[str]:
     """The card's budget lines: the PPO run's, or a student run's two stages and their total.
 
-    ``progress.jsonl`` counts minutes from the run's start, the distillation stage included, and
-    env steps from the first PPO iteration; the PPO stage's minutes are the difference.
+    ``progress.jsonl``'s minutes count the stage in (the trainer adds a stage that ran before
+    the stretch, or in another run), its env steps the PPO stage alone; ``distill.json`` has the
+    stage's own.
     """
     if stage is None:
         return [f"- Budget: {_ppo_budget(t, t['minutes'])}; median {rate} env-steps/s"]

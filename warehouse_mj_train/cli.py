@@ -164,7 +164,7 @@ def _run_ppo(args: argparse.Namespace, settings: dict) -> int:
         )
 
     try:
-        last = trainer.train(total, checkpoint_every, on_iteration, on_round=on_round)
+        last = trainer.train(total, checkpoint_every, on_iteration, on_round=on_round, on_stage_end=logger.add_minutes)
     finally:
         bar.close()
         logger.close()

@@ -149,6 +149,10 @@ class RunLogger:
         self._steps_before = int(previous.get("env_steps", 0)) if previous else 0
         self._steps = 0
 
+    def add_minutes(self, minutes: float) -> None:
+        """Count ``minutes`` spent before this stretch into the run's (a distillation stage run earlier)."""
+        self._minutes_before += float(minutes)
+
     def log(self, stats: Any, rolling: dict[str, float]) -> float:
         """Log one iteration; returns its end-to-end env-steps/s."""
         step = stats.iteration + 1

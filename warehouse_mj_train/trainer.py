@@ -221,11 +221,21 @@ class Trainer:
         on_iteration: Callable[[IterationStats, Trainer], None] | None = None,
         export: bool = True,
         on_round: Callable[[dict], None] | None = None,
+        on_stage_end: Callable[[float], None] | None = None,
     ) -> Path:
-        """Run up to iteration ``iterations`` (a total: a resumed run does what is left); return the last checkpoint."""
+        """Run up to iteration ``iterations`` (a total: a resumed run does what is left); return the last checkpoint.
+
+        ``on_stage_end`` is called when a preset's distillation stage is done, before PPO starts,
+        with the minutes the stage took outside this stretch: 0 when it ran now, its logged minutes
+        when its ``student.pt`` was loaded (an earlier stretch of the run, or another run's student
+        copied in, as binary_student's ablation does). The run log adds them, so that
+        progress.jsonl's minutes always count the stage.
+        """
         last = None
         if self.distill_cfg is not None and self.start_iteration == 0:
-            self.student(on_round)
+            earlier_minutes = self.student(on_round)
+            if on_stage_end is not None:
+                on_stage_end(earlier_minutes)
         self.alg.train_mode()
         for index in range(self.start_iteration, iterations):
             stats = self.iteration(index)
@@ -244,8 +254,12 @@ class Trainer:
             export_onnx(last, self.run_dir / ONNX_FILE)
         return last
 
-    def student(self, on_round: Callable[[dict], None] | None = None) -> None:
-        """The distilled actor: loaded from ``RUN/student.pt`` if the stage ran before, else distilled and saved."""
+    def student(self, on_round: Callable[[dict], None] | None = None) -> float:
+        """The distilled actor: loaded from ``RUN/student.pt`` if the stage ran before, else distilled and saved.
+
+        Returns the minutes of a stage that ran before (from its ``distill.json``; 0 without one),
+        or 0 when it ran now.
+        """
         import json
 
         from warehouse_mj.fileio import write_text_atomic
@@ -261,12 +275,13 @@ class Trainer:
             except (RuntimeError, KeyError) as exc:
                 raise UserError(f"{path}: does not fit this run's actor: {one_line(exc)}") from None
             set_action_std(actor, self.distill_cfg.finetune_std)  # this run's exploration, not the file's
-            return
+            return _stage_minutes(self.run_dir / LOG_FILE)
         rounds = distill(self.env.env, actor, self.distill_cfg, self.settings["seed"], on_round)
         self.episodes_started += sum(r["episodes"] for r in rounds)
         self.env.resync()  # the stage stepped the batch itself
         write_text_atomic(self.run_dir / LOG_FILE, json.dumps(rounds, indent=1) + "\n")
         self._write_checkpoint(path, 0, {"stage": "distilled"}, training=False)
+        return 0.0
 
     def save(self, index: int) -> Path:
         """Write ``model_<index>.pt`` atomically (policy metadata, critic, optimiser, lambda, episode counter)."""
@@ -309,3 +324,14 @@ class Trainer:
     def close(self) -> None:
         """Release the environments."""
         self.env.close()
+
+
+def _stage_minutes(log: Path) -> float:
+    """The minutes a distillation log (distill.json) says its stage took; 0 without a readable one."""
+    import json
+
+    try:
+        rounds = json.loads(log.read_text())
+        return float(rounds[-1]["minutes"])
+    except (OSError, ValueError, LookupError, TypeError):
+        return 0.0

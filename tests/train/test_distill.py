@@ -145,7 +145,7 @@ def test_the_stage_distils_saves_the_student_and_ppo_starts_from_it(tmp_path, mo
     trainer = Trainer(settings, run)
     try:
         untrained = {k: v.clone() for k, v in trainer.alg.actor.state_dict().items()}
-        trainer.student()
+        assert trainer.student() == 0.0  # it ran now: the run log's clock has counted it
         student = {k: v.clone() for k, v in trainer.alg.actor.state_dict().items()}
         assert any(not torch.equal(untrained[k], student[k]) for k in student)
         std = trainer.alg.actor.distribution.std_param if hasattr(trainer.alg.actor.distribution, "std_param") else None
@@ -178,7 +178,7 @@ def test_the_stage_distils_saves_the_student_and_ppo_starts_from_it(tmp_path, mo
     monkeypatch.setattr(distill_module, "distill", refuse)
     trainer = Trainer(settings, run, resume=True)
     try:
-        trainer.student()
+        assert trainer.student() == rounds[-1]["minutes"]  # ran before: the run log adds its minutes
         for key, value in student.items():
             torch.testing.assert_close(trainer.alg.actor.state_dict()[key], value)
     finally:

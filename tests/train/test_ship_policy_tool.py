@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -274,6 +275,20 @@ def test_a_student_run_s_card_gives_its_distillation_stage_and_what_its_policy_r
                  "3 lidar scans 0.3 s apart", "then the last command sent",
                  f"Both stages: {160 + 64:,} env steps, {progress[-1]['minutes']:.1f} min"):  # fmt: skip
         assert fact in text, fact
+
+    # the binary ablation's way: another run started from this run's student counts its PPO stage alone
+    ablation = tmp_path / "ablation"
+    ablation.mkdir()
+    for name in ("student.pt", "distill.json"):
+        shutil.copyfile(run / name, ablation / name)
+    _run("train", "--preset", str(preset), "--iterations", "1", "--envs", "4", "--no-progress", "--out", str(ablation))
+    result = _ship(ablation, "--checkpoint", "model_0.pt", "--name", "ablation", "--policies-dir", str(policies))
+    assert result.returncode == 0, result.stderr
+    card = json.loads((policies / "ablation" / "card.json").read_text())
+    progress = [json.loads(line) for line in (ablation / "progress.jsonl").read_text().splitlines()]
+    assert progress[-1]["minutes"] >= stage["minutes"]  # the copied stage's minutes are counted in
+    text = (policies / "ablation" / "model_card.md").read_text()
+    assert f"Both stages: {160 + 32:,} env steps, {progress[-1]['minutes']:.1f} min" in text
 
     # a torn distillation log is one line, and nothing is shipped
     (run / "distill.json").write_text("[{}]")
