@@ -98,7 +98,8 @@ def test_paired_differences_on_shared_episodes(tmp_path):
     out = tmp_path / "table.md"
     result = _run(*folders, "--out", str(out), "--paired", *folders)
     assert result.returncode == 0, result.stderr
-    assert "| dwa | 4 | -50.0 [" in out.read_text()  # 2 of the 4 shared episodes: DWA collided, we did not
+    # 2 of the 4 shared episodes: DWA collided, we reached the goal
+    assert "| dwa | 4 | +50.0 [+0.0, +100.0] | -50.0 [-100.0, +0.0] |" in out.read_text()
     assert "| -2.00 [-2.00, -2.00] |" in out.read_text()
     missing = _run(folders[0], "--out", str(out), "--paired", str(tmp_path))
     assert missing.returncode == 2 and "no episodes.jsonl" in missing.stderr

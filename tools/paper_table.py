@@ -187,8 +187,8 @@ def paired_differences(folders: list[Path], near_miss: str) -> list[str]:
     if not ours:
         raise UserError(f"--paired: no high-density nominal episodes of {near_miss} in the folders")
     lines = [
-        f"| {near_miss} minus | Paired episodes | Collision (points) | Near-misses / episode |",
-        "|---|---|---|---|",
+        f"| {near_miss} minus | Paired episodes | Success (points) | Collision (points) | Near-misses / episode |",
+        "|---|---|---|---|---|",
     ]
     for other, theirs in sorted(records_of.items()):
         if other == near_miss:
@@ -196,15 +196,16 @@ def paired_differences(folders: list[Path], near_miss: str) -> list[str]:
         pairs = paired_episodes(ours, theirs)
         if not pairs:
             continue
-        collision = mean_difference(
-            [100 * (float(a["outcome"] == "collision") - float(b["outcome"] == "collision")) for a, b in pairs]
+        success, collision = (
+            mean_difference([100 * (float(a["outcome"] == kind) - float(b["outcome"] == kind)) for a, b in pairs])
+            for kind in ("success", "collision")
         )
         near_misses = mean_difference([float(a["near_misses"]) - float(b["near_misses"]) for a, b in pairs])
         cells = []
-        for difference, digits in ((collision, 1), (near_misses, 2)):
+        for difference, digits in ((success, 1), (collision, 1), (near_misses, 2)):
             low, high = difference["ci"]
             cells.append(f"{difference['mean']:+.{digits}f} [{low:+.{digits}f}, {high:+.{digits}f}]")
-        lines.append(f"| {other} | {len(pairs)} | {cells[0]} | {cells[1]} |")
+        lines.append(f"| {other} | {len(pairs)} | {' | '.join(cells)} |")
     return lines
 
 
@@ -253,8 +254,8 @@ def main() -> int:
                     "",
                     "## Paired differences on the same episodes (high density, nominal, mixed people)",
                     "",
-                    "Mean per-episode difference with a 95% bootstrap interval; negative: the near-miss",
-                    "policy collided less or had fewer near-misses on the same episodes.",
+                    "Mean per-episode difference with a 95% bootstrap interval; positive success and negative",
+                    "collisions or near-misses: the near-miss policy did better on the same episodes.",
                     "",
                     *paired_differences(args.paired, args.near_miss),
                     "",
