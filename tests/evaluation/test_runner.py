@@ -339,6 +339,27 @@ def test_compare_merges_runs_and_reports_the_reality_gap(tmp_path):
     assert "Reality gap" in (out / "table.md").read_text()
 
 
+def test_compare_refuses_folders_of_two_layout_presets(tmp_path):
+    """A row does not say its layout: small and medium episodes of one policy would be pooled."""
+    folders = []
+    for preset in ("small", "medium"):
+        folder = tmp_path / preset
+        folder.mkdir()
+        record = {"policy": "dwa", "randomization_preset": "nominal", "density": "high", "episode": 0,
+                  "outcome": "success", "time_s": 30.0, "near_misses": 0, "layout_seed": 1000000,
+                  "layout_preset": preset}  # fmt: skip
+        (folder / "episodes.jsonl").write_text(json.dumps(record) + "\n")
+        folders.append(str(folder))
+    out = tmp_path / "merged"
+    result = subprocess.run(
+        [sys.executable, "-m", "warehouse_mj.cli", "eval", "--compare", *folders, "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert "the medium and small layouts" in result.stderr and not out.exists()
+
+
 @pytest.mark.parametrize(
     "args",
     [

@@ -71,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
             records += read_episodes(path)
         if not records:
             raise UserError("--compare: the folders hold no episodes")
+        _refuse_mixed_layouts(args.compare, records)
         args.out.mkdir(parents=True, exist_ok=True)
         rows = write_report(records, args.out)
         print(f"merged {len(records)} episodes of {len(args.compare)} runs into {args.out}/ ({len(rows)} rows)")
@@ -98,6 +99,22 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(records)} episodes in {path} ({elapsed:.0f} s this run); reports in {args.out}/")
     print((args.out / "table.md").read_text())
     return 0
+
+
+def _refuse_mixed_layouts(folders: list[Path], records: list[dict]) -> None:
+    """Refuse a comparison over more than one layout preset.
+
+    A row is (policy, randomization, people, density): episodes of the small and the medium
+    layouts would be pooled into one row without a word.
+    """
+    from warehouse_mj.errors import UserError
+
+    presets = sorted({str(r.get("layout_preset", "medium")) for r in records})
+    if len(presets) > 1:
+        raise UserError(
+            f"--compare: the folders hold episodes of the {' and '.join(presets)} layouts; a row does not say "
+            "its layout, so compare the folders of one layout preset at a time"
+        )
 
 
 def _check_inputs(args: argparse.Namespace) -> None:
