@@ -357,7 +357,8 @@ def test_compare_refuses_folders_of_two_layout_presets(tmp_path):
         text=True,
     )
     assert result.returncode == 2 and result.stderr.count("\n") == 1
-    assert "the medium and small layouts" in result.stderr and not out.exists()
+    assert f"{folders[1]} the medium and {folders[0]} the small layouts' episodes" in result.stderr
+    assert not out.exists()
 
 
 @pytest.mark.parametrize(

@@ -63,15 +63,18 @@ def run(args: argparse.Namespace) -> int:
     from warehouse_mj.evaluation.runner import EPISODES_FILE, EvalSpec, read_episodes, run_evaluation
 
     if args.compare:
-        records = []
+        records, layouts = [], {}
         for folder in args.compare:
             path = folder / EPISODES_FILE
             if not path.is_file():
                 raise UserError(f"--compare {folder}: no {EPISODES_FILE} there")
-            records += read_episodes(path)
+            found = read_episodes(path)
+            for preset in {str(r.get("layout_preset", "medium")) for r in found}:
+                layouts.setdefault(preset, folder)
+            records += found
         if not records:
             raise UserError("--compare: the folders hold no episodes")
-        _refuse_mixed_layouts(args.compare, records)
+        _refuse_mixed_layouts(layouts)
         args.out.mkdir(parents=True, exist_ok=True)
         rows = write_report(records, args.out)
         print(f"merged {len(records)} episodes of {len(args.compare)} runs into {args.out}/ ({len(rows)} rows)")
@@ -101,19 +104,19 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _refuse_mixed_layouts(folders: list[Path], records: list[dict]) -> None:
-    """Refuse a comparison over more than one layout preset.
+def _refuse_mixed_layouts(layouts: dict[str, Path]) -> None:
+    """Refuse a comparison over more than one layout preset (``layouts``: each preset, a folder holding it).
 
     A row is (policy, randomization, people, density): episodes of the small and the medium
     layouts would be pooled into one row without a word.
     """
     from warehouse_mj.errors import UserError
 
-    presets = sorted({str(r.get("layout_preset", "medium")) for r in records})
-    if len(presets) > 1:
+    if len(layouts) > 1:
+        held = " and ".join(f"{folder} the {preset}" for preset, folder in sorted(layouts.items()))
         raise UserError(
-            f"--compare: the folders hold episodes of the {' and '.join(presets)} layouts; a row does not say "
-            "its layout, so compare the folders of one layout preset at a time"
+            f"--compare: {held} layouts' episodes; a row does not say its layout, so compare the folders "
+            "of one layout preset at a time"
         )
 
 
