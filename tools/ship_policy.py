@@ -145,7 +145,7 @@ def distill_facts(run_dir: Path, settings: Mapping[str, Any]) -> dict[str, Any] 
         "teacher": teacher,
         "dagger_rounds": len(rounds) - 1,  # after the round the teacher drives
         "env_steps": int(last["samples"]),
-        "minutes": round(float(last["minutes"]), 2),
+        "minutes": round(float(last["minutes"]), 3),  # as progress.jsonl rounds its minutes
         "last_round": {"success": last["success"], "collision": last["collision"], "loss": last["loss"]},
     }
 

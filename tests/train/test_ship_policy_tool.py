@@ -266,10 +266,10 @@ def test_a_student_run_s_card_gives_its_distillation_stage_and_what_its_policy_r
     stage = card["training"]["distillation"]
     assert stage["teacher"] == "privileged_dwa" and stage["dagger_rounds"] == 1
     assert stage["env_steps"] == rounds[-1]["samples"] == 2 * 20 * 4
-    assert stage["minutes"] == round(rounds[-1]["minutes"], 2)
+    assert stage["minutes"] == round(rounds[-1]["minutes"], 3)
     assert card["training"]["iterations"] == 2 and card["training"]["env_steps"] == 2 * 4 * 8
     progress = [json.loads(line) for line in (run / "progress.jsonl").read_text().splitlines()]
-    assert progress[-1]["minutes"] >= stage["minutes"]  # the run's minutes count the stage in
+    assert progress[-1]["minutes"] >= round(rounds[-1]["minutes"], 3)  # the run's minutes count the stage in
     text = (policies / "student" / "model_card.md").read_text()
     for fact in ("DAgger from `privileged_dwa`", "1 rounds the student drove", "160 env steps", "PPO fine-tuning",
                  "3 lidar scans 0.3 s apart", "then the last command sent",
@@ -286,7 +286,7 @@ def test_a_student_run_s_card_gives_its_distillation_stage_and_what_its_policy_r
     assert result.returncode == 0, result.stderr
     card = json.loads((policies / "ablation" / "card.json").read_text())
     progress = [json.loads(line) for line in (ablation / "progress.jsonl").read_text().splitlines()]
-    assert progress[-1]["minutes"] >= stage["minutes"]  # the copied stage's minutes are counted in
+    assert progress[-1]["minutes"] >= round(rounds[-1]["minutes"], 3)  # the copied stage's minutes are counted in
     text = (policies / "ablation" / "model_card.md").read_text()
     assert f"Both stages: {160 + 32:,} env steps, {progress[-1]['minutes']:.1f} min" in text
 
