@@ -127,8 +127,8 @@ def distill_facts(run_dir: Path, settings: Mapping[str, Any]) -> dict[str, Any] 
     """The distillation stage a student run began with (its ``distill.json``), or None for a run without one.
 
     The stage's env steps are its samples (one per environment and control step, the teacher's
-    round included) and its minutes the wall time to the end of its last round; they come before
-    the PPO stage's, which ``progress.jsonl`` counts from zero.
+    round included) and its minutes the wall time to the end of its last round. ``progress.jsonl``
+    counts env steps from the first PPO iteration, and minutes with the stage's included.
     """
     if "distill" not in settings:
         return None
@@ -427,7 +427,7 @@ def _preset_description(preset: str) -> str | None:
     return load_preset(TRAINING, preset).values.get("description")
 
 
-def _distillation_lines(stage: Mapping[str, Any] | None, t: Mapping[str, Any], rate: str) -> list[str]:
+def _budget_lines(stage: Mapping[str, Any] | None, t: Mapping[str, Any], rate: str) -> list[str]:
     """The card's budget lines: the PPO run's, or a student run's two stages and their total.
 
     ``progress.jsonl``'s minutes count the stage in (the trainer adds a stage that ran before
@@ -525,7 +525,7 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
             f"median {rate} env-steps/s"
         ]
     else:
-        budget_lines = _distillation_lines(t.get("distillation"), t, rate)
+        budget_lines = _budget_lines(t.get("distillation"), t, rate)
     period = card["contract"]["control_period_s"]
     spacing = int(deploy.get("scan_spacing_steps", 1))  # cards before the field: consecutive scans
     onnx = f"{folder}/{ONNX_NAME}"
@@ -564,7 +564,7 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
         f"yaw rate / {deploy['max_angular_speed_radps']:g} rad/s, subgoal in the robot frame"
         f"{_last_command_text(deploy['proprio_fields'])})",
         f"- `action` [batch, 2]: v in [{low[0]:g}, {high[0]:g}] m/s, w in [{low[1]:g}, {high[1]:g}] rad/s, "
-        f"every {card['contract']['control_period_s']:g} s",
+        f"every {period:g} s",
         "",
         "## Evaluation",
         "",

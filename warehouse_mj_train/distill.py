@@ -34,10 +34,12 @@ student away from what it imitated).
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -259,4 +261,22 @@ def distill(batch: Any, actor: torch.nn.Module, cfg: DistillConfig, seed: int,
     return rounds
 
 
-__all__ = ["LOG_FILE", "STUDENT_FILE", "Dataset", "DistillConfig", "distill", "imitation_loss", "normalized_commands"]
+def logged_minutes(log: Path) -> float:
+    """The minutes a stage's log (``LOG_FILE``) says it took, to the end of its last round; 0 without a readable one."""
+    try:
+        rounds = json.loads(log.read_text())
+        return float(rounds[-1]["minutes"])
+    except (OSError, ValueError, LookupError, TypeError):
+        return 0.0
+
+
+__all__ = [
+    "LOG_FILE",
+    "STUDENT_FILE",
+    "Dataset",
+    "DistillConfig",
+    "distill",
+    "imitation_loss",
+    "logged_minutes",
+    "normalized_commands",
+]

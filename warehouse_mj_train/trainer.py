@@ -264,7 +264,7 @@ class Trainer:
 
         from warehouse_mj.fileio import write_text_atomic
         from warehouse_mj_train.checkpoint import read_checkpoint
-        from warehouse_mj_train.distill import LOG_FILE, STUDENT_FILE, distill, set_action_std
+        from warehouse_mj_train.distill import LOG_FILE, STUDENT_FILE, distill, logged_minutes, set_action_std
 
         path = self.run_dir / STUDENT_FILE
         actor = self.alg.actor
@@ -275,7 +275,7 @@ class Trainer:
             except (RuntimeError, KeyError) as exc:
                 raise UserError(f"{path}: does not fit this run's actor: {one_line(exc)}") from None
             set_action_std(actor, self.distill_cfg.finetune_std)  # this run's exploration, not the file's
-            return _stage_minutes(self.run_dir / LOG_FILE)
+            return logged_minutes(self.run_dir / LOG_FILE)
         rounds = distill(self.env.env, actor, self.distill_cfg, self.settings["seed"], on_round)
         self.episodes_started += sum(r["episodes"] for r in rounds)
         self.env.resync()  # the stage stepped the batch itself
@@ -324,14 +324,3 @@ class Trainer:
     def close(self) -> None:
         """Release the environments."""
         self.env.close()
-
-
-def _stage_minutes(log: Path) -> float:
-    """The minutes a distillation log (distill.json) says its stage took; 0 without a readable one."""
-    import json
-
-    try:
-        rounds = json.loads(log.read_text())
-        return float(rounds[-1]["minutes"])
-    except (OSError, ValueError, LookupError, TypeError):
-        return 0.0

@@ -118,11 +118,9 @@ def _run_command(argv: list[str] | None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"warehouse-mj {args.command}: interrupted\n")
         return 130
-    except BrokenPipeError:
-        if _stdout_is_broken():
+    except Exception as exc:  # a bug, not bad input: one line for the user, the traceback kept for the report
+        if isinstance(exc, BrokenPipeError) and _stdout_is_broken():
             raise  # the reader has gone: main ends quietly
-        return _internal_error(args.command)
-    except Exception:  # a bug, not bad input: one line for the user, the traceback kept for the report
         return _internal_error(args.command)
 
 

@@ -10,6 +10,7 @@ from warehouse_mj.cli.argtypes import choice_list, non_negative_int, output_dir,
 from warehouse_mj.cli.episode_args import add_people_option
 from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.layout.params import DEFAULT_PRESET
 from warehouse_mj.presets import NEAR_MISS, RANDOMIZATION
 
 
@@ -69,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
             if not path.is_file():
                 raise UserError(f"--compare {folder}: no {EPISODES_FILE} there")
             found = read_episodes(path)
-            for preset in {str(r.get("layout_preset", "medium")) for r in found}:
+            for preset in {str(r.get("layout_preset", DEFAULT_PRESET)) for r in found}:
                 layouts.setdefault(preset, folder)
             records += found
         if not records:
