@@ -39,3 +39,14 @@ def yaw_of(quat_wxyz: np.ndarray) -> np.ndarray:
     """Heading (yaw, rad) of (..., 4) MuJoCo quaternions (w, x, y, z)."""
     w, x, y, z = quat_wxyz[..., 0], quat_wxyz[..., 1], quat_wxyz[..., 2], quat_wxyz[..., 3]
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def pairwise_distances_m(a_xy: np.ndarray, b_xy: np.ndarray) -> np.ndarray:
+    """(A, B) distances between (A, 2) and (B, 2) points: ``np.linalg.norm``'s floats, bit for bit.
+
+    sqrt(dx * dx + dy * dy), as numpy's norm computes it for two components, without its per-call
+    overhead (resets call this on a few points thousands of times).
+    """
+    d = a_xy[:, None, :] - b_xy[None, :, :]
+    d *= d
+    return np.sqrt(d[..., 0] + d[..., 1])

@@ -46,10 +46,14 @@ class OccupancyGrid:
     def world_to_cell(self, xy: np.ndarray) -> np.ndarray:
         """(..., 2) world points to (..., 2) integer (row, col) indices, clipped to the grid."""
         xy = np.asarray(xy, dtype=float)
-        col = np.floor((xy[..., 0] - self.origin_m[0]) / self.resolution_m).astype(int)
-        row = np.floor((xy[..., 1] - self.origin_m[1]) / self.resolution_m).astype(int)
         rows, cols = self.shape
-        return np.stack([np.clip(row, 0, rows - 1), np.clip(col, 0, cols - 1)], axis=-1)
+        cells = np.empty((*xy.shape[:-1], 2), dtype=int)
+        # minimum(maximum()) rather than np.clip and np.stack: the same integers, a fraction of the
+        # call overhead (resets call this thousands of times on a few points each)
+        np.floor((xy[..., 1] - self.origin_m[1]) / self.resolution_m, out=cells[..., 0], casting="unsafe")
+        np.floor((xy[..., 0] - self.origin_m[0]) / self.resolution_m, out=cells[..., 1], casting="unsafe")
+        np.minimum(np.maximum(cells, 0, out=cells), (rows - 1, cols - 1), out=cells)
+        return cells
 
     def cell_to_world(self, cells: np.ndarray) -> np.ndarray:
         """(..., 2) (row, col) indices to (..., 2) world points at the cell centres."""

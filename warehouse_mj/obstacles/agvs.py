@@ -53,7 +53,7 @@ from scipy.spatial import cKDTree
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
-from warehouse_mj.geometry import line_parameters
+from warehouse_mj.geometry import line_parameters, pairwise_distances_m
 from warehouse_mj.obstacles.traffic import track_poses, traffic_step
 from warehouse_mj.rng import BatchRNG
 
@@ -328,6 +328,7 @@ class AGVSim:
         self.request_distance_m = cfg.request_distance_m(self.dt_s)
         active = [t for t, c in enumerate(self.agvs_per_track) if c > 0]
         self.zones = self._build_zones(active)
+        self._outside_zones_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._check_liveness()
         self._setup_tables()
 
@@ -558,28 +559,42 @@ class AGVSim:
     ) -> np.ndarray:
         """Sorted arc positions of ``count`` AGVs on one track (see reset)."""
         path, cfg = self.paths[track], self.cfg
-        arc = np.arange(path.samples) * path.ds_m
-        allowed = np.ones(path.samples, dtype=bool)
-        for z in self.zones:
-            if track in z.tracks:
-                centre = z.arc_m[z.tracks.index(track)]
-                allowed &= np.abs(_circular_offset(arc, centre, path.length_m)) > z.half_length_m + 0.05
+        arc, allowed = self._outside_zones(track)
         if len(keepout_xy):
-            near = np.linalg.norm(path.xy[:-1, None, :] - keepout_xy[None, :, :], axis=-1) <= keep_m
-            allowed &= ~np.any(near, axis=1)
+            near = pairwise_distances_m(path.xy[:-1], keepout_xy) <= keep_m
+            allowed = allowed & ~np.any(near, axis=1)
         choices = arc[allowed]
         if choices.size == 0:
             raise UserError(f"no room for AGVs on track {path.name}: every spot is in a crossing or the keepout")
+        length_m, half_length_m = path.length_m, 0.5 * path.length_m
         for _ in range(_PLACE_RESTARTS):
             placed: list[float] = []
             for _ in range(_PLACE_TRIES):
                 s = float(choices[gen.integers(choices.size)])
-                far = [abs(float(_circular_offset(np.array(s), p, path.length_m))) >= cfg.spacing_m for p in placed]
+                # _circular_offset in Python floats (the same floored modulo as numpy's, bit for bit)
+                far = [abs((s - p + half_length_m) % length_m - half_length_m) >= cfg.spacing_m for p in placed]
                 if all(far):
                     placed.append(s)
                     if len(placed) == count:
                         return np.sort(np.array(placed))
         raise UserError(f"cannot place {count} AGVs {cfg.spacing_m:.2f} m apart on track {path.name}")
+
+    def _outside_zones(self, track: int) -> tuple[np.ndarray, np.ndarray]:
+        """(arc positions of the track's samples, whether each lies outside every crossing zone), cached.
+
+        The same for every reset: the zones are fixed with the layout.
+        """
+        cached = self._outside_zones_cache.get(track)
+        if cached is None:
+            path = self.paths[track]
+            arc = np.arange(path.samples) * path.ds_m
+            allowed = np.ones(path.samples, dtype=bool)
+            for z in self.zones:
+                if track in z.tracks:
+                    centre = z.arc_m[z.tracks.index(track)]
+                    allowed &= np.abs(_circular_offset(arc, centre, path.length_m)) > z.half_length_m + 0.05
+            cached = self._outside_zones_cache[track] = (arc, allowed)
+        return cached
 
     # ----- step ------------------------------------------------------------------------------
     def _pose(self, arc_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -34,7 +34,7 @@ import numpy as np
 
 from warehouse_mj import validation
 from warehouse_mj.errors import UserError
-from warehouse_mj.geometry import line_parameters
+from warehouse_mj.geometry import line_parameters, pairwise_distances_m
 
 if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec); obstacles do not
     from warehouse_mj.layout.grid import OccupancyGrid
@@ -260,17 +260,15 @@ def _place_in_segment(
     piece_reach = 0.5 * math.hypot(extent_along, extent_across)
     ok = np.ones(len(t), dtype=bool)
     if len(candidates_xy):
-        d = np.linalg.norm(points[:, None, :] - candidates_xy[None, :, :], axis=-1)
-        ok &= np.all(d > pose_reach_m + piece_reach, axis=1)
+        ok &= np.all(pairwise_distances_m(points, candidates_xy) > pose_reach_m + piece_reach, axis=1)
     if len(keepout):
-        d = np.linalg.norm(points[:, None, :] - keepout[None, :, :], axis=-1)
-        ok &= np.all(d > keepout_radius_m + piece_reach, axis=1)
+        ok &= np.all(pairwise_distances_m(points, keepout) > keepout_radius_m + piece_reach, axis=1)
     # Only against a rack face: the floor just behind the piece must be occupied.
     behind = side * (0.5 * aisle.width_m + 2.0 * grid.resolution_m)
-    for shift in (-0.5 * extent_along, 0.0, 0.5 * extent_along):
-        probe = start + (t + shift)[:, None] * direction + behind * normal
-        cells = grid.world_to_cell(probe)
-        ok &= grid.occupied[cells[:, 0], cells[:, 1]]
+    shifts = np.array([-0.5 * extent_along, 0.0, 0.5 * extent_along])
+    probes = start + (t + shifts[:, None])[..., None] * direction + behind * normal  # (3, positions, 2)
+    cells = grid.world_to_cell(probes)
+    ok &= grid.occupied[cells[..., 0], cells[..., 1]].all(axis=0)
     choices = np.flatnonzero(ok)
     if choices.size == 0:
         return None

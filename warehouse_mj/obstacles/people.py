@@ -52,6 +52,13 @@ if TYPE_CHECKING:  # the layout package imports MuJoCo (through the robot spec);
     from warehouse_mj.obstacles.debris import Debris
 
 _SPAWN_TRIES = 400  # random draws per person before a reset gives up
+
+
+def _hypot(dx: float, dy: float) -> float:
+    """sqrt(dx * dx + dy * dy): the same float as ``np.linalg.norm`` of (dx, dy) (``math.hypot`` may differ)."""
+    return math.sqrt(dx * dx + dy * dy)
+
+
 _NO_BOX_XY = 1.0e6  # where unused debris slots sit: far from every floor
 
 
@@ -296,30 +303,35 @@ class PeopleSim:
         self._set_debris(ids, debris)
         cfg, res = self.cfg, 1.0 / self._inv_res
         keep_m = keepout_radius_m + cfg.radius_m
+        origin_x, origin_y = (float(v) for v in self._origin)
+        spawn_cells, cols, draws = self._spawn_cells, self._cols, len(self._spawn_cells)
         for slot, (env, gen) in enumerate(zip(ids, generators, strict=True)):
             boxes = (self._debris_xy[env], self._debris_cos[env], self._debris_sin[env], self._debris_half[env])
-            placed = np.zeros((self.num_people, 2))
+            keepout = keepout_xy[slot].tolist()
+            placed: list[tuple[float, float]] = []
             for person in range(self.num_people):
                 for _ in range(_SPAWN_TRIES):
-                    cell = self._spawn_cells[gen.integers(self._spawn_cells.size)]
-                    row, col = divmod(int(cell), self._cols)
+                    row, col = divmod(int(spawn_cells[gen.integers(draws)]), cols)
                     # Uniform inside the cell: the point still looks up the same (free) cell.
-                    frac = gen.random(2)
-                    point = self._origin + (np.array([col, row]) + frac * 0.999) * res
-                    if np.any(np.linalg.norm(keepout_xy[slot] - point, axis=1) <= keep_m):
+                    frac_x, frac_y = gen.random(2).tolist()
+                    x = origin_x + (col + frac_x * 0.999) * res
+                    y = origin_y + (row + frac_y * 0.999) * res
+                    # Scalar distances, as np.linalg.norm computes them (sqrt of dx*dx + dy*dy), bit
+                    # for bit: a reset loop of tiny arrays spent most of its time in numpy's overhead.
+                    if any(_hypot(kx - x, ky - y) <= keep_m for kx, ky in keepout):
                         continue
-                    if person and np.any(np.linalg.norm(placed[:person] - point, axis=1) < self.min_separation_m):
+                    if any(_hypot(px - x, py - y) < self.min_separation_m for px, py in placed):
                         continue
-                    if nearest_box(point[0], point[1], *boxes)[1] <= self.min_clearance_m:
+                    if nearest_box(x, y, *boxes)[1] <= self.min_clearance_m:
                         continue
-                    placed[person] = point
+                    placed.append((x, y))
                     break
                 else:
                     raise UserError(
                         f"cannot place {self.num_people} people on layout {self.layout.name}: "
                         f"no free spot left for person {person}"
                     )
-            self.xy[env] = placed
+            self.xy[env] = np.array(placed, dtype=np.float64).reshape(-1, 2)
             self.heading_rad[env] = gen.uniform(-math.pi, math.pi, self.num_people)
             self.walk_speed_mps[env] = gen.uniform(*cfg.speed_range_mps, self.num_people)
             # Drawn last, so that the draws above (and so every oblivious episode) are as before attention.
