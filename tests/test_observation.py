@@ -7,7 +7,14 @@ import pytest
 
 from warehouse_mj.env import EnvConfig, WarehouseNavBatch
 from warehouse_mj.errors import UserError
-from warehouse_mj.observation import LAST_COMMAND_FIELDS, PROPRIO_FIELDS, ObservationSpec, ScanHistory
+from warehouse_mj.observation import (
+    DRIVE_COLUMNS,
+    LAST_COMMAND_FIELDS,
+    PROPRIO_FIELDS,
+    ObservationSpec,
+    ScanHistory,
+    drive_history_fields,
+)
 
 
 def test_the_default_is_the_paper_s_observation():
@@ -69,4 +76,47 @@ def test_the_environment_gives_the_last_command_and_spaced_scans():
     np.testing.assert_array_equal(obs["scan"][:, 0], newest[-5])
     env.reset_envs(np.array([0]), np.array([7]))
     assert np.all(env.observation()["proprio"][0, 4:] == 0.0)
+    env.close()
+
+
+def test_the_drive_history_needs_the_last_command_and_a_sane_length():
+    with pytest.raises(UserError, match="drive_history_steps needs last_command: true"):
+        ObservationSpec.from_dict({"drive_history_steps": 3}, "preset.yaml")
+    for bad in (-1, 2.0, True, 51):
+        with pytest.raises(UserError, match=r"observation\.drive_history_steps must be an integer from 0 to 50"):
+            ObservationSpec.from_dict({"last_command": True, "drive_history_steps": bad}, "preset.yaml")
+    spec = ObservationSpec.from_dict({"last_command": True, "drive_history_steps": 2}, "x")
+    assert spec.proprio_fields == PROPRIO_FIELDS + LAST_COMMAND_FIELDS + drive_history_fields(2)
+    assert spec.proprio_fields[6:10] == (
+        "speed_fraction_2_ago",
+        "yaw_rate_fraction_2_ago",
+        "last_speed_command_fraction_2_ago",
+        "last_yaw_rate_command_fraction_2_ago",
+    )
+    assert spec.proprio_dim == 14 and ObservationSpec.from_dict(spec.to_dict(), "x") == spec
+    assert "drive_history_steps" not in ObservationSpec().to_dict()  # the keys recorded before it
+
+
+def test_the_environment_gives_the_drive_history_of_the_periods_before():
+    spec = {"last_command": True, "drive_history_steps": 2}
+    env = WarehouseNavBatch(EnvConfig(layout_preset="small", density="low", threads=1, observation=spec), num_envs=2)
+    obs = env.reset()
+    assert obs["proprio"].shape == (2, 14)
+    start = obs["proprio"][:, DRIVE_COLUMNS]
+    np.testing.assert_array_equal(obs["proprio"][:, 6:10], start)  # a start repeats itself
+    np.testing.assert_array_equal(start[:, 2:], 0.0)  # no command yet
+    seen = [obs["proprio"].copy()]
+    commands = np.array([[0.6, 0.2], [1.0, -0.4]])
+    for _ in range(4):
+        obs, *_ = env.step(commands)
+        seen.append(obs["proprio"].copy())
+    now = seen[-1]
+    np.testing.assert_array_equal(now[:, 6:10], seen[-3][:, DRIVE_COLUMNS])  # 2 periods ago, oldest first
+    np.testing.assert_array_equal(now[:, 10:14], seen[-2][:, DRIVE_COLUMNS])  # 1 period ago
+    assert np.all(now[:, 12] > 0.0)  # the command sent two periods ago shows
+    env.reset_envs(np.array([0]), np.array([7]))
+    fresh = env.observation()["proprio"]
+    np.testing.assert_array_equal(fresh[0, 6:10], fresh[0, DRIVE_COLUMNS])
+    np.testing.assert_array_equal(fresh[0, 10:14], fresh[0, DRIVE_COLUMNS])
+    np.testing.assert_array_equal(fresh[1], now[1])  # the other environment is untouched
     env.close()

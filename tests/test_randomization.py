@@ -7,6 +7,7 @@ from mujoco import batch as mjbatch
 
 from warehouse_mj import assets
 from warehouse_mj.errors import UserError
+from warehouse_mj.privileged import DRAW_TERMS
 from warehouse_mj.randomization import (
     TERMS,
     PhysicsFields,
@@ -22,10 +23,11 @@ from warehouse_mj.randomization import (
     set_lidar_latency,
 )
 from warehouse_mj.rng import BatchRNG
+from warehouse_mj.robot import load_robot_spec
 
 
 def test_shipped_presets_load_and_nest():
-    assert preset_names() == ["nominal", "none", "reality_gap", "sim2real"]
+    assert preset_names() == ["nominal", "none", "rated", "reality_gap", "sim2real"]
     none, nominal, sim2real = (RandomizationPreset.load(n) for n in ("none", "nominal", "sim2real"))
     for term, spec in TERMS.items():
         assert none.ranges[term] == (spec.nominal, spec.nominal)
@@ -77,7 +79,7 @@ def test_bad_files_are_one_line_errors(tmp_path, text, message):
 
 
 def test_unknown_preset_names_the_choices():
-    with pytest.raises(UserError, match="nominal, none, reality_gap, sim2real"):
+    with pytest.raises(UserError, match="nominal, none, rated, reality_gap, sim2real"):
         RandomizationPreset.load("chaos")
 
 
@@ -189,3 +191,97 @@ def test_reality_gap_is_beyond_every_training_preset_on_every_term():
                 assert gap.ranges[term][1] < train.ranges[term][0], term
             else:
                 assert gap.ranges[term][0] > train.ranges[term][1], term
+
+
+def test_reality_gap_against_the_rated_preset_lies_beyond_it_on_all_but_floor_and_scan_delay():
+    """What the README says: the gap's floor and scan delay overlap the specified ones, the rest lie beyond."""
+    gap, rated = RandomizationPreset.load("reality_gap"), RandomizationPreset.load("rated")
+    overlap = {"floor_friction_scale", "lidar_latency_ms"}
+    for term, spec in TERMS.items():
+        (g_lo, g_hi), (r_lo, r_hi) = gap.ranges[term], rated.ranges[term]
+        if term == "wheel_radius_error":
+            assert g_hi > r_hi
+        elif term in overlap:
+            assert g_lo < r_hi and g_hi > r_lo, term  # the ranges overlap
+        elif spec.adverse == "low":
+            assert g_hi < r_lo, term
+        else:
+            assert g_lo > r_hi, term
+
+
+def test_the_rated_preset_spans_what_the_robot_is_specified_for():
+    rated, robot = RandomizationPreset.load("rated"), load_robot_spec()
+    assert rated.ranges["payload_kg"] == (0.0, robot.rated_payload_kg)
+    assert rated.ranges["floor_friction_scale"][0] == robot.min_floor_friction_scale
+    assert rated.ranges["motor_strength_scale"][0] == robot.min_motor_strength_scale
+    assert rated.ranges["lidar_latency_ms"] == (0.0, robot.lidar_latency_budget_ms)
+    assert rated.ranges["actuation_latency_ms"] == (0.0, robot.actuation_latency_budget_ms)
+    sim2real = RandomizationPreset.load("sim2real")
+    for term in TERMS:  # it reaches at least as far as sim2real on every term
+        assert rated.ranges[term][0] <= sim2real.ranges[term][0] and rated.ranges[term][1] >= sim2real.ranges[term][1]
+    assert set(rated.adverse.terms) == set(DRAW_TERMS)  # the drive terms: the draws a teacher reads
+
+
+def test_adverse_draws_take_the_share_of_episodes_to_the_worst_corner_together():
+    rated = RandomizationPreset.load("rated")
+    rng = np.random.default_rng(0)
+    draws = [rated.sample(rng) for _ in range(4000)]
+
+    def at_worst(d: dict) -> bool:
+        ends = [rated.adverse.bounds(t, *rated.ranges[t]) for t in rated.adverse.terms]
+        return all(lo <= d[t] <= hi for t, (lo, hi) in zip(rated.adverse.terms, ends, strict=True))
+
+    share = np.mean([at_worst(d) for d in draws])
+    assert 0.23 < share < 0.28  # the 25% of joint draws (independent ones land there 0.2^6 of the time)
+    lo, hi = rated.ranges["payload_kg"]
+    assert min(d["payload_kg"] for d in draws) < 0.05 * hi  # the other episodes still span the whole range
+    assert rated.adverse.bounds("floor_friction_scale", 0.5, 1.25) == (0.5, pytest.approx(0.65))
+    assert rated.adverse.bounds("payload_kg", 0.0, 50.0) == (40.0, 50.0)
+    # a preset without the block draws exactly as before it: one uniform per term, in order
+    sim2real, rng_a, rng_b = RandomizationPreset.load("sim2real"), np.random.default_rng(5), np.random.default_rng(5)
+    drawn = sim2real.sample(rng_a)
+    lo, hi = sim2real.ranges["lidar_noise_std_m"]
+    assert drawn["lidar_noise_std_m"] == float(rng_b.uniform(lo, hi))
+
+
+@pytest.mark.parametrize(
+    ("block", "message"),
+    [
+        ("[1, 2]", "adverse must be a mapping"),
+        ("{share: 0.2, terms: [payload_kg], extra: 1}", "unknown adverse option 'extra'"),
+        ("{share: 1.5, terms: [payload_kg]}", "adverse.share"),
+        ("{share: 0.2, end: 0, terms: [payload_kg]}", "adverse.end"),
+        ("{share: 0.2, terms: [cargo]}", "adverse.terms names unknown term 'cargo'"),
+        ("{share: 0.2, terms: [wheel_radius_error]}", "wheel_radius_error has no adverse end"),
+        ("{share: 0.2, terms: [payload_kg, payload_kg]}", "names a term twice"),
+        ("{share: 0.2, terms: []}", "adverse.terms is empty"),
+        ("{share: 0.2, terms: payload_kg}", "adverse.terms must be a list"),
+    ],
+)
+def test_bad_adverse_blocks_are_one_line_errors(tmp_path, block, message):
+    path = tmp_path / "mine.yaml"
+    path.write_text(f"payload_kg: [0, 40]\nadverse: {block}\n")
+    with pytest.raises(UserError, match=message) as caught:
+        RandomizationPreset.load(str(path))
+    assert "\n" not in str(caught.value) and str(path) in str(caught.value)
+
+
+def test_the_rated_worst_case_decelerates_as_the_robot_spec_says(fields):
+    """RobotSpec.worst_case_decel_mps2 against the physics: rated payload, weakest motors, heaviest build."""
+    batch, f = fields
+    robot = load_robot_spec()
+    ids = np.array([1])
+    randomize_mass(f, ids, np.array([1.1]), np.array([robot.rated_payload_kg]))
+    randomize_motor_strength(f, ids, np.array([robot.min_motor_strength_scale]))
+    randomize_friction(f, ids, np.array([robot.min_floor_friction_scale]))
+    batch.reset(keyframe=np.zeros(3, dtype=int))
+    batch.ctrl = np.tile([1.0 / robot.wheel_radius_m] * 2, (3, 1))  # 1 m/s
+    batch.step(nstep=400)
+    batch.ctrl = np.zeros((3, 2))
+    start = batch.bind("qpos")[:, 0].copy()
+    speed = batch.bind("qvel")[:, 0].copy()
+    batch.step(nstep=400)
+    distance = batch.bind("qpos")[:, 0] - start
+    measured = speed**2 / (2.0 * distance)
+    assert measured[0] == pytest.approx(robot.max_decel_mps2, rel=0.15)
+    assert measured[1] == pytest.approx(robot.worst_case_decel_mps2(1.1), rel=0.15)

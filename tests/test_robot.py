@@ -43,3 +43,22 @@ def test_clip_keeps_every_wheel_within_its_limit_and_keeps_curvature(robot):
 
 def test_load_robot_spec_is_cached():
     assert load_robot_spec() is load_robot_spec()
+
+
+def test_the_specified_conditions_and_the_worst_case_deceleration(robot):
+    assert robot.rated_payload_kg > 0
+    assert 0 < robot.min_floor_friction_scale <= 1 and 0 < robot.min_motor_strength_scale <= 1
+    # the torque limit was sized for the robot's mass (README): 48.4 kg and the wheels' inertia
+    assert 48.4 < robot.effective_mass_kg < 51.0
+    assert robot.drive_decel_mps2() == pytest.approx(robot.max_decel_mps2)
+    worst = robot.worst_case_decel_mps2(1.1)
+    expected = robot.max_decel_mps2 * robot.min_motor_strength_scale * robot.effective_mass_kg
+    assert worst == pytest.approx(expected / (1.1 * robot.effective_mass_kg + robot.rated_payload_kg))
+    assert robot.worst_case_decel_mps2() > worst
+    budget_ms = robot.lidar_latency_budget_ms + robot.actuation_latency_budget_ms
+    assert robot.latency_budget_s == pytest.approx(1e-3 * budget_ms)
+    # the tyres are not the limit: the most slippery specified floor holds twice the worst case on
+    # half the weight (the drive wheels carry more, README), so the torque sets the worst case
+    floor = mujoco.MjModel.from_xml_path(str(assets.DIFFBOT_SCENE_XML))
+    mu = robot.min_floor_friction_scale * floor.geom_friction[floor.geom(assets.FLOOR_GEOM).id, 0]
+    assert mu * 9.81 * 0.5 > 2.0 * worst

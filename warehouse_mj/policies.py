@@ -1,6 +1,9 @@
 """Policies as the evaluation, rendering and benchmark commands see them: sensor readings in, actions out.
 
 ``load_policy`` turns a command-line POLICY into one: ``dwa`` (the classical baseline),
+``dwa_worst_case`` (the same planner configured for the robot's specified worst case,
+``DWAConfig.worst_case``: its braking derated to the rated load and weakest motors, its reaction
+and horizon covering the latency budget),
 ``privileged_dwa`` (DWA checked against the ground truth's people and AGVs: an upper bound, not a
 robot's planner; it reads the ``privileged`` observation group, ``reads_privileged``), an
 exported ONNX policy (``.onnx``, run by ``warehouse_mj.deploy`` as on the robot) or a training
@@ -34,6 +37,8 @@ GENERIC_POLICY_STEMS = ("policy", "best", "checkpoint")  # file stems that say n
 # Planners that read the simulator's ground truth (the "privileged" observation group): an upper
 # bound in the tables, never a robot's policy; the environment must compute the group for them.
 PRIVILEGED_PLANNERS = ("privileged_dwa",)
+# Planners that read what the robot senses, by their POLICY names.
+CLASSICAL_PLANNERS = ("dwa", "dwa_worst_case", "tracked_dwa")
 
 
 def reads_privileged(spec: str) -> bool:
@@ -59,7 +64,7 @@ def policy_display_name(spec: str) -> str:
     ``training/policies/<name>/policy.onnx`` would all read "policy" or "best", so those take
     their folder's name (``runs/near_miss/best.onnx`` is "near_miss").
     """
-    if spec in ("dwa", "tracked_dwa"):
+    if spec in CLASSICAL_PLANNERS:
         return spec
     if reads_privileged(spec):
         return f"{spec} (ground truth)"
@@ -119,6 +124,10 @@ def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: fl
         from warehouse_mj.planners.dwa import DWAPolicy
 
         return DWAPolicy(robot, num_envs, control_period_s)
+    if spec == "dwa_worst_case":
+        from warehouse_mj.planners.dwa import DWAConfig, DWAPolicy
+
+        return DWAPolicy(robot, num_envs, control_period_s, DWAConfig.worst_case(robot, control_period_s))
     if spec == "privileged_dwa":
         from warehouse_mj.planners.privileged_dwa import PrivilegedDWAPolicy
 
@@ -130,7 +139,8 @@ def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: fl
     path = Path(spec)
     if path.suffix not in (".pt", ".onnx"):
         raise UserError(
-            f"policy {spec!r} is none of 'dwa', 'tracked_dwa', 'privileged_dwa', a .pt checkpoint or an .onnx file"
+            f"policy {spec!r} is none of 'dwa', 'dwa_worst_case', 'tracked_dwa', 'privileged_dwa', "
+            "a .pt checkpoint or an .onnx file"
         )
     if not path.is_file():
         raise UserError(f"no policy file at {path}")

@@ -31,26 +31,76 @@ from warehouse_mj.rng import BatchRNG, noise_tables
 
 @dataclass(frozen=True)
 class Term:
-    """One randomization term: its bounds (inclusive unless open) and its nominal value."""
+    """One randomization term: its bounds (inclusive unless open), its nominal value and its adverse end.
+
+    ``adverse`` is the end of a range that makes stopping harder ("low" or "high"; "" for terms
+    that have none, like a wheel radius error either way): what an ``adverse`` block draws at.
+    """
 
     nominal: float
     low: float
     high: float
     open_low: bool = False
     help: str = ""
+    adverse: str = ""
 
 
 TERMS: dict[str, Term] = {
-    "lidar_noise_std_m": Term(0.0, 0.0, 1.0, help="Gaussian range noise of every valid beam"),
-    "lidar_dropout_fraction": Term(0.0, 0.0, 0.95, help="share of beams that return nothing"),
-    "lidar_latency_ms": Term(0.0, 0.0, 1000.0, help="age of the scan at the control step"),
-    "actuation_latency_ms": Term(0.0, 0.0, 1000.0, help="delay before a wheel command acts"),
-    "floor_friction_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the floor's tyre friction"),
-    "mass_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the chassis mass and inertia"),
-    "payload_kg": Term(0.0, 0.0, 1000.0, help="load added to the chassis"),
-    "motor_strength_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the wheel torque limit"),
+    "lidar_noise_std_m": Term(0.0, 0.0, 1.0, help="Gaussian range noise of every valid beam", adverse="high"),
+    "lidar_dropout_fraction": Term(0.0, 0.0, 0.95, help="share of beams that return nothing", adverse="high"),
+    "lidar_latency_ms": Term(0.0, 0.0, 1000.0, help="age of the scan at the control step", adverse="high"),
+    "actuation_latency_ms": Term(0.0, 0.0, 1000.0, help="delay before a wheel command acts", adverse="high"),
+    "floor_friction_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the floor's tyre friction", adverse="low"),
+    "mass_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the chassis mass and inertia", adverse="high"),
+    "payload_kg": Term(0.0, 0.0, 1000.0, help="load added to the chassis", adverse="high"),
+    "motor_strength_scale": Term(1.0, 0.0, 10.0, open_low=True, help="times the wheel torque limit", adverse="low"),
     "wheel_radius_error": Term(0.0, -0.5, 0.5, help="relative error of each wheel's radius, drawn per wheel"),
 }
+
+
+@dataclass(frozen=True)
+class AdverseDraws:
+    """A share of episodes that draws some terms together at the adverse ends of their ranges.
+
+    Terms drawn independently almost never meet at their worst together (a slippery floor, a
+    full load, weak motors and long delays at once: the condition ISO 3691-4 asks a truck to stop
+    in). In ``share`` of the episodes, every term of ``terms`` is drawn uniformly from the
+    adverse ``end`` (a fraction) of its range instead of the whole range; the other episodes, and
+    the other terms, are drawn as without the block. ``share`` 0: no block (the presets before it).
+    """
+
+    share: float = 0.0
+    end: float = 0.2
+    terms: tuple[str, ...] = ()
+
+    @classmethod
+    def from_dict(cls, values: object, source: str) -> AdverseDraws:
+        """A checked block from the preset's ``adverse`` mapping; one-line UserError otherwise."""
+        if not isinstance(values, dict):
+            raise UserError(f"{source}: adverse must be a mapping of share, end and terms, got {type(values).__name__}")
+        unknown = sorted(set(values) - {"share", "end", "terms"})
+        if unknown:
+            raise UserError(f"{source}: unknown adverse option {unknown[0]!r}; known: share, end, terms")
+        share = validation.bounded(values.get("share", 0.0), "adverse.share", source, low=0.0, high=1.0)
+        end = validation.bounded(values.get("end", 0.2), "adverse.end", source, low=0.0, high=1.0, low_open=True)
+        terms = values.get("terms", [])
+        if not isinstance(terms, list) or not all(isinstance(t, str) for t in terms):
+            raise UserError(f"{source}: adverse.terms must be a list of term names, got {terms!r}")
+        for name in terms:
+            if name not in TERMS:
+                raise UserError(f"{source}: adverse.terms names unknown term {name!r}; known: {', '.join(TERMS)}")
+            if not TERMS[name].adverse:
+                raise UserError(f"{source}: adverse.terms: {name} has no adverse end (it is as bad either way)")
+        if len(set(terms)) != len(terms):
+            raise UserError(f"{source}: adverse.terms names a term twice")
+        if share > 0.0 and not terms:
+            raise UserError(f"{source}: adverse.share is {share:g} but adverse.terms is empty")
+        return cls(share, end, tuple(terms))
+
+    def bounds(self, term_name: str, low: float, high: float) -> tuple[float, float]:
+        """The adverse end of [low, high] for one term."""
+        width = self.end * (high - low)
+        return (low, low + width) if TERMS[term_name].adverse == "low" else (high - width, high)
 
 
 @dataclass(frozen=True)
@@ -59,17 +109,22 @@ class RandomizationPreset:
 
     name: str
     ranges: dict[str, tuple[float, float]]
+    adverse: AdverseDraws = AdverseDraws()
 
     @classmethod
     def from_dict(cls, name: str, values: object, source: str) -> RandomizationPreset:
-        """Validate a mapping of term -> value or [low, high]; one-line UserError on anything wrong."""
+        """Check a mapping of term -> value or [low, high], and an ``adverse`` block; one-line UserError otherwise."""
         if values is None:
             values = {}
         if not isinstance(values, dict):
             raise UserError(f"{source}: expected a mapping of randomization terms, got {type(values).__name__}")
+        values = dict(values)
+        adverse = AdverseDraws.from_dict(values.pop("adverse"), source) if "adverse" in values else AdverseDraws()
         unknown = sorted(set(values) - set(TERMS))
         if unknown:
-            raise UserError(f"{source}: unknown randomization term {unknown[0]!r}; known: {', '.join(TERMS)}")
+            raise UserError(
+                f"{source}: unknown randomization term {unknown[0]!r}; known: {', '.join(TERMS)} (and adverse)"
+            )
         ranges = {}
         for term_name, term in TERMS.items():
             raw = values.get(term_name, term.nominal)
@@ -79,7 +134,14 @@ class RandomizationPreset:
             else:
                 value = validation.bounded(raw, term_name, source, **bounds)
                 ranges[term_name] = (value, value)
-        return cls(name, ranges)
+        return cls(name, ranges, adverse)
+
+    def to_dict(self) -> dict:
+        """Plain data (ranges, and the adverse block when it has a share): what fingerprints and settings record."""
+        out: dict = {term: list(bounds) for term, bounds in self.ranges.items()}
+        if self.adverse.share > 0.0:
+            out["adverse"] = {"share": self.adverse.share, "end": self.adverse.end, "terms": list(self.adverse.terms)}
+        return out
 
     @classmethod
     def load(cls, name_or_path: str | Path) -> RandomizationPreset:
@@ -92,10 +154,18 @@ class RandomizationPreset:
         return self.ranges[term_name][1]
 
     def sample(self, rng: np.random.Generator) -> dict[str, float]:
-        """One episode's values, drawn in TERMS order (wheel_radius_error once per wheel)."""
+        """One episode's values, drawn in TERMS order (wheel_radius_error once per wheel).
+
+        With an adverse block, one more uniform drawn first decides whether this episode draws
+        the block's terms at their adverse ends (a preset without one draws exactly as before).
+        """
         out = {}
+        adverse = self.adverse
+        joint = adverse.share > 0.0 and float(rng.random()) < adverse.share
         for term_name in TERMS:
             low, high = self.ranges[term_name]
+            if joint and term_name in adverse.terms:
+                low, high = adverse.bounds(term_name, low, high)
             if term_name == "wheel_radius_error":
                 out["wheel_radius_error_left"] = float(rng.uniform(low, high)) if high > low else low
                 out["wheel_radius_error_right"] = float(rng.uniform(low, high)) if high > low else low

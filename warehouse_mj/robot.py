@@ -41,6 +41,15 @@ class RobotSpec:
     lidar_x_m: float
     lidar_height_m: float
     lidar_rate_hz: float
+    # The conditions the robot is specified for (ISO 3691-4: it must stop within its detection
+    # range in the worst of them): the load it may carry, the most slippery floor (a share of the
+    # floor's nominal tyre friction), the weakest drive (a share of the nominal wheel torque, at
+    # an end-of-discharge battery and hot windings) and the delays of its scan and its drive loop.
+    rated_payload_kg: float
+    min_floor_friction_scale: float
+    min_motor_strength_scale: float
+    lidar_latency_budget_ms: float
+    actuation_latency_budget_ms: float
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> RobotSpec:
@@ -73,6 +82,39 @@ class RobotSpec:
     def footprint_half_extents_m(self) -> tuple[float, float]:
         """Half length (along +x) and half width (along +y) of the footprint."""
         return 0.5 * self.footprint_length_m, 0.5 * self.footprint_width_m
+
+    @property
+    def effective_mass_kg(self) -> float:
+        """The unloaded robot's mass as the torque limit sees it (kg): 48.4 kg plus the wheels' inertia.
+
+        ``max_wheel_torque_nm`` was sized to decelerate the robot at ``max_decel_mps2`` (README), so
+        two wheels' torque over the rim is this mass times that deceleration.
+        """
+        return 2.0 * self.max_wheel_torque_nm / (self.max_decel_mps2 * self.wheel_radius_m)
+
+    def drive_decel_mps2(self, motor_strength_scale=1.0, mass_scale=1.0, payload_kg=0.0):
+        """The deceleration the torque limit gives a robot of this drive and load (m/s^2; arrays broadcast).
+
+        ``max_decel_mps2`` for the unloaded robot; it scales with the motors' strength and inversely
+        with the mass (``mass_scale`` times the robot, plus the payload): the randomization terms of
+        the same names.
+        """
+        mass_kg = self.effective_mass_kg
+        return self.max_decel_mps2 * motor_strength_scale * mass_kg / (mass_scale * mass_kg + payload_kg)
+
+    def worst_case_decel_mps2(self, mass_scale: float = 1.0) -> float:
+        """The deceleration the drive can still give at the rated payload and the weakest motors (m/s^2).
+
+        The tyres are not the limit on the specified floors: even the most slippery one holds
+        several times this (``tests/test_robot.py`` checks it from the scene's floor friction), so
+        the torque sets the worst case.
+        """
+        return float(self.drive_decel_mps2(self.min_motor_strength_scale, mass_scale, self.rated_payload_kg))
+
+    @property
+    def latency_budget_s(self) -> float:
+        """The scan's and the drive loop's delays together, in seconds: what a worst-case reaction adds."""
+        return 1e-3 * (self.lidar_latency_budget_ms + self.actuation_latency_budget_ms)
 
     def stopping_distance_m(self, speed_mps: float) -> float:
         """Braking distance from ``speed_mps`` at the declared maximum deceleration."""

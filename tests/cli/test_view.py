@@ -58,7 +58,7 @@ def test_a_display_that_does_not_open_is_one_line():
 @pytest.mark.parametrize(
     ("args", "fragment"),
     [
-        (("--policy", "nope"), "none of 'dwa', 'tracked_dwa'"),
+        (("--policy", "nope"), "none of 'dwa', 'dwa_worst_case', 'tracked_dwa'"),
         (("--policy", "missing.onnx"), "no policy file"),
         (("--policy", "dwa", "--density", "thick"), "--density"),
         (("--policy", "dwa", "--episode", "-1"), "--episode"),

@@ -62,6 +62,13 @@ def exported_wide(robot, tmp_path_factory) -> dict:
     return _export(robot, tmp_path_factory.mktemp("deploy_policy_wide"), spec)
 
 
+@pytest.fixture(scope="session")
+def exported_drive(robot, tmp_path_factory) -> dict:
+    """The transfer issue's observation: the wide one with two periods of drive history."""
+    spec = ObservationSpec(scan_spacing_steps=3, last_command=True, drive_history_steps=2)
+    return _export(robot, tmp_path_factory.mktemp("deploy_policy_drive"), spec)
+
+
 def _export(robot, folder: Path, spec: ObservationSpec) -> dict:
     import torch
     from tensordict import TensorDict
@@ -76,7 +83,7 @@ def _export(robot, folder: Path, spec: ObservationSpec) -> dict:
 
     def obs(n: int) -> TensorDict:
         scan = torch.from_numpy(rng.random((n, spec.scan_stack, beams), dtype=np.float32))
-        scale = [0.3, 0.5, 2.0, 1.5, 0.5, 0.5][: spec.proprio_dim]
+        scale = ([0.3, 0.5, 2.0, 1.5] + [0.5] * spec.proprio_dim)[: spec.proprio_dim]
         proprio = torch.from_numpy((rng.normal(size=(n, spec.proprio_dim)) * scale).astype(np.float32))
         return TensorDict({"scan": scan, "proprio": proprio}, batch_size=[n])
 

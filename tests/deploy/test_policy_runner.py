@@ -14,7 +14,13 @@ import pytest
 
 from warehouse_mj.deploy import DeploySpec, LaserScan, OnnxGraph, OnnxPolicy, PolicyRunner
 from warehouse_mj.errors import UserError
-from warehouse_mj.observation import LAST_COMMAND_FIELDS, SCAN_STACK, ObservationSpec
+from warehouse_mj.observation import (
+    DRIVE_COLUMNS,
+    LAST_COMMAND_FIELDS,
+    SCAN_STACK,
+    ObservationSpec,
+    drive_history_fields,
+)
 
 REPO = Path(__file__).parents[2]
 
@@ -253,6 +259,29 @@ def test_the_wide_runner_stacks_scans_three_periods_apart_and_reads_its_last_com
     act(runner, readings(2, beams, 99))
     proprio = runner.last_observation["proprio"]
     assert np.all(proprio[0, 4:] == 0.0) and np.any(proprio[1, 4:])
+
+
+def test_the_drive_history_runner_feeds_back_its_earlier_odometry_and_commands(exported_drive, robot, beams):
+    runner = PolicyRunner.from_file(exported_drive["onnx"], num_robots=2)
+    assert runner.spec.drive_history_steps == 2 and runner.spec.observation.proprio_dim == 14
+    fields = OnnxGraph(exported_drive["onnx"]).meta["deploy"]["proprio_fields"]
+    assert fields[-4:] == list(drive_history_fields(1))
+    assert DeploySpec.from_dict(runner.spec.to_dict(), "x") == runner.spec
+    read = []
+    for seed in range(5):
+        act(runner, readings(2, beams, seed))
+        read.append(runner.last_observation["proprio"].copy())
+    np.testing.assert_array_equal(read[0][:, 6:10], read[0][:, DRIVE_COLUMNS])  # a start repeats itself
+    np.testing.assert_array_equal(read[-1][:, 6:10], read[-3][:, DRIVE_COLUMNS])
+    np.testing.assert_array_equal(read[-1][:, 10:14], read[-2][:, DRIVE_COLUMNS])
+    runner.reset(np.array([True, False]))
+    act(runner, readings(2, beams, 99))
+    proprio = runner.last_observation["proprio"]
+    np.testing.assert_array_equal(proprio[0, 6:10], proprio[0, DRIVE_COLUMNS])
+    np.testing.assert_array_equal(proprio[1, 10:14], read[-1][1, DRIVE_COLUMNS])
+    broken = {**runner.spec.to_dict(), "proprio_fields": fields[:-1]}
+    with pytest.raises(UserError, match="bad deploy metadata: its proprioception is"):
+        DeploySpec.from_dict(broken, "x.onnx")
 
 
 def test_the_deploy_side_needs_neither_torch_nor_mujoco(exported, pre_deploy_export, tmp_path, beams, without):

@@ -394,3 +394,17 @@ def test_avoids_debris():
     assert len(outcomes) >= 6, outcomes
     assert outcomes.count("collision") <= 0.15 * len(outcomes), outcomes
     assert outcomes.count("success") >= 0.7 * len(outcomes), outcomes
+
+
+def test_the_worst_case_configuration_brakes_on_the_rated_load_and_sees_the_whole_stop(robot):
+    from warehouse_mj.policies import load_policy, policy_display_name
+
+    worst = DWAConfig.worst_case(robot, 0.1)
+    assert worst.decel_fraction * robot.max_decel_mps2 == pytest.approx(robot.worst_case_decel_mps2(1.1))
+    assert worst.reaction_time_s == pytest.approx(0.1 + robot.latency_budget_s)
+    stop_s = worst.reaction_time_s + 0.5 * robot.max_linear_speed_mps / (worst.decel_fraction * robot.max_decel_mps2)
+    assert stop_s <= worst.sim_time_s < stop_s + worst.sim_step_s + 1e-9
+    tuned = DWAConfig()
+    assert (worst.weight_clearance, worst.v_samples) == (tuned.weight_clearance, tuned.v_samples)
+    policy = load_policy("dwa_worst_case", 2, robot, 0.1)
+    assert policy.config == worst and policy_display_name("dwa_worst_case") == "dwa_worst_case"

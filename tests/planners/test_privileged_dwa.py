@@ -173,3 +173,37 @@ def test_settings_from_a_preset_become_a_config_and_bad_ones_one_line_errors():
         with pytest.raises(UserError, match=message) as caught:
             planner_config(bad, "preset.yaml")
         assert "\n" not in str(caught.value) and str(caught.value).startswith("preset.yaml: ")
+
+
+def _draws(obs: dict, **values: float) -> None:
+    """The episode's randomization draws in the privileged group (nominal unless given)."""
+    nominal = {"motor_strength_scale": 1.0, "mass_scale": 1.0, "payload_kg": 0.0}
+    for name, value in {**nominal, **values}.items():
+        obs["privileged"][:, FIELD[f"draw_{name}"]] = value
+
+
+def test_reading_the_drive_slows_a_weak_loaded_robot_to_a_nominal_robot_s_stop():
+    robot = load_robot_spec()
+    reader = PrivilegedDWAPolicy(robot, 2, 0.1, PrivilegedDWAConfig(drive_from_draws=True))
+    obs = _obs(2, speed_fraction=1.0)  # at top speed on open floor
+    _draws(obs)
+    _draws({"privileged": obs["privileged"][1:]}, motor_strength_scale=0.7, mass_scale=1.2, payload_kg=70.0)
+    obs["privileged"][1, FIELD["draw_lidar_latency_ms"]] = 120.0
+    obs["privileged"][1, FIELD["draw_actuation_latency_ms"]] = 120.0
+    command = reader.act(obs)
+    nominal = PrivilegedDWAPolicy(robot, 2, 0.1).act(obs)
+    assert command[0, 0] == nominal[0, 0]  # a nominal drive: no cap
+    cap = float(reader._speed_cap_mps[1, 0])
+    decel = robot.drive_decel_mps2(0.7, 1.2, 70.0)
+    dwa = reader.dwa
+    budget_m = dwa.config.reaction_time_s * dwa.v_max_mps + dwa.v_max_mps**2 / (2.0 * dwa.brake_decel_mps2)
+    assert 0.34 * cap + cap**2 / (2.0 * decel) == pytest.approx(budget_m)  # its stop is the nominal one
+    assert command[1, 0] <= cap < 0.7 * robot.max_linear_speed_mps
+    assert float(reader._decel_mps2[1, 0]) == pytest.approx(decel)
+
+
+def test_the_tracked_planner_refuses_to_read_the_drive():
+    from warehouse_mj.planners.tracked_dwa import TrackedDWAPolicy
+
+    with pytest.raises(ValueError, match="tracked_dwa reads no ground truth"):
+        TrackedDWAPolicy(load_robot_spec(), 1, 0.1, PrivilegedDWAConfig(drive_from_draws=True))

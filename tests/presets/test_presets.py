@@ -10,7 +10,7 @@ from warehouse_mj.presets import ENVIRONMENT, NEAR_MISS, RANDOMIZATION, SHIPPED_
 
 def test_the_shipped_presets_by_kind():
     assert NEAR_MISS.names() == ("day_shift", "default", "night_shift")
-    assert RANDOMIZATION.names() == ("nominal", "none", "reality_gap", "sim2real")
+    assert RANDOMIZATION.names() == ("nominal", "none", "rated", "reality_gap", "sim2real")
     assert ENVIRONMENT.names() == ()
 
 
@@ -50,7 +50,7 @@ def test_a_kind_can_keep_its_presets_anywhere(tmp_path):
     ("kind", "text", "message"),
     [
         (NEAR_MISS, "weekend", "unknown near-miss preset 'weekend'; choose one of day_shift, default, night_shift or"),
-        (RANDOMIZATION, "chaos", "unknown randomization preset 'chaos'; choose one of nominal, none, reality_gap,"),
+        (RANDOMIZATION, "chaos", "unknown randomization preset 'chaos'; choose one of nominal, none, rated,"),
         (ENVIRONMENT, "mine", "unknown environment preset 'mine'; give a path to a YAML file"),
         (NEAR_MISS, "absent.yaml", "cannot read near-miss file absent.yaml: No such file or directory"),
         (RANDOMIZATION, "folder/absent", "cannot read randomization file folder/absent: No such file"),

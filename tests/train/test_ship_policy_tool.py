@@ -304,3 +304,18 @@ def test_a_plain_run_s_card_reads_consecutive_scans_and_no_last_command(tiny_run
     assert card["training"]["distillation"] is None
     text = (tmp_path / "plain" / "model_card.md").read_text()
     assert "the last 3 lidar scans" in text and "last command" not in text and "Distillation" not in text
+
+
+def test_the_card_says_what_the_proprioception_holds():
+    import importlib.util
+
+    from warehouse_mj.observation import ObservationSpec
+
+    spec = importlib.util.spec_from_file_location("ship_policy_tool", TOOL)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    assert tool._last_command_text(ObservationSpec().proprio_fields) == ""
+    wide = tool._last_command_text(ObservationSpec(last_command=True).proprio_fields)
+    assert wide == "; then the last command sent, on the same two scales"
+    drive = tool._last_command_text(ObservationSpec(last_command=True, drive_history_steps=5).proprio_fields)
+    assert drive.startswith(wide) and "of the 5 periods before, oldest first (the drive history)" in drive

@@ -22,6 +22,9 @@ from warehouse_mj_train.settings import rsl_rl_config
         ("near_miss_student", "step", 0.0),
         ("binary_student", "off", 0.0),
         ("near_miss_tracked_student", "step", 0.0),
+        ("near_miss_student_rated", "step", 0.0),
+        ("near_miss_student_rated_plain", "step", 0.0),
+        ("binary_student_rated", "off", 0.0),
     ],
 )
 def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
@@ -46,10 +49,11 @@ def test_the_presets_differ_only_in_the_near_miss_term():
     assert {**gae["near_miss_advantage"], "mode": "step"} == near_miss["near_miss_advantage"]
 
 
-def test_the_student_ablation_differs_only_in_the_near_miss_term():
-    near_miss, binary = (
-        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in ("near_miss_student", "binary_student")
-    )
+@pytest.mark.parametrize(
+    "pair", [("near_miss_student", "binary_student"), ("near_miss_student_rated", "binary_student_rated")]
+)
+def test_the_student_ablation_differs_only_in_the_near_miss_term(pair):
+    near_miss, binary = (yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in pair)
     assert set(near_miss) == set(binary)
     for key in set(near_miss) - {"description", "near_miss_advantage"}:
         assert near_miss[key] == binary[key], key
@@ -65,6 +69,24 @@ def test_the_tracked_student_differs_from_near_miss_student_only_in_its_teacher(
     for key in set(student) - {"description", "distill"}:
         assert student[key] == tracked[key], key
     assert {**tracked["distill"], "teacher": "privileged_dwa"} == student["distill"]
+
+
+def test_the_rated_students_differ_from_near_miss_student_in_the_drive_alone():
+    student, rated, plain = (
+        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text())
+        for n in ("near_miss_student", "near_miss_student_rated", "near_miss_student_rated_plain")
+    )
+    assert set(student) == set(rated) == set(plain)
+    for key in set(student) - {"description", "env", "distill", "iterations"}:
+        assert student[key] == rated[key] == plain[key], key
+    assert rated["env"]["randomization"] == plain["env"]["randomization"] == "rated"
+    assert rated["env"]["observation"] == {**student["env"]["observation"], "drive_history_steps": 5}
+    assert plain["env"]["observation"] == student["env"]["observation"]  # the control: no drive history
+    assert rated["distill"] == plain["distill"]
+    assert rated["distill"]["teacher_settings"] == {**student["distill"]["teacher_settings"], "drive_from_draws": True}
+    assert {k: v for k, v in rated["env"].items() if k not in ("randomization", "observation")} == {
+        k: v for k, v in student["env"].items() if k not in ("randomization", "observation")
+    }
 
 
 def test_the_operator_presets_differ_from_near_miss_only_in_the_near_miss_preset():

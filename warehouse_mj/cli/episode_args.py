@@ -19,7 +19,8 @@ def add_episode_arguments(parser: argparse.ArgumentParser, *, seed_required: boo
     parser.add_argument(
         "--policy",
         required=True,
-        help="'dwa', 'tracked_dwa' (DWA checked against lidar-tracked people and AGVs)"
+        help="'dwa', 'dwa_worst_case' (DWA configured for the robot's specified worst case)"
+        ", 'tracked_dwa' (DWA checked against lidar-tracked people and AGVs)"
         ", 'privileged_dwa' (reads ground truth), a training checkpoint (.pt) or an exported policy (.onnx)",
     )
     seed_help = "evaluation seed: the same episodes as `eval --seed`" + ("" if seed_required else " (default: 0)")

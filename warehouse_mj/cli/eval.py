@@ -19,7 +19,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     what = parser.add_mutually_exclusive_group(required=True)
     what.add_argument(
         "--policy",
-        help="dwa, tracked_dwa (DWA checked against lidar-tracked people and AGVs)"
+        help="dwa, dwa_worst_case (DWA configured for the robot's specified worst case)"
+        ", tracked_dwa (DWA checked against lidar-tracked people and AGVs)"
         ", privileged_dwa (reads ground truth: an upper bound), a training checkpoint (.pt) or an ONNX policy",
     )
     what.add_argument("--compare", nargs="+", type=Path, metavar="DIR", help="merge finished evaluation folders")

@@ -34,7 +34,7 @@ from warehouse_mj.deploy.graph import OnnxGraph
 from warehouse_mj.deploy.laserscan import LaserScan, ScanResampler
 from warehouse_mj.deploy.spec import DeploySpec
 from warehouse_mj.errors import UserError
-from warehouse_mj.observation import ScanHistory, normalize_scan, write_proprio
+from warehouse_mj.observation import DriveHistory, ScanHistory, normalize_scan, write_proprio
 
 
 class PolicyRunner:
@@ -64,6 +64,9 @@ class PolicyRunner:
         self._resampler = ScanResampler(scan)
         self._history = ScanHistory(num_robots, scan.beams, observation)  # the scans the stack is taken from
         self._last_command = np.zeros((num_robots, 2))  # what act returned last (zeros after a reset)
+        steps = observation.drive_history_steps
+        self._drive = DriveHistory(num_robots, steps) if steps else None  # earlier periods' odometry and commands
+        self._last_proprio: np.ndarray | None = None  # what the policy read last period
         self._fresh = np.ones(num_robots, dtype=bool)  # the next scan fills the whole stack
         self._low = np.asarray(spec.action_low, dtype=np.float64)
         self._high = np.asarray(spec.action_high, dtype=np.float64)
@@ -111,9 +114,17 @@ class PolicyRunner:
         yaw_rate = self._per_robot(yaw_rate_radps, "yaw_rate_radps")
         self._history.push(normalized)
         fresh = self._fresh
+        if self._drive is not None and self._last_proprio is not None:
+            self._drive.push(self._last_proprio)
         if fresh.any():
-            self._history.fill(np.flatnonzero(fresh), normalized[fresh])
+            ids = np.flatnonzero(fresh)
+            self._history.fill(ids, normalized[fresh])
             self._last_command[fresh] = 0.0
+            if self._drive is not None:  # the environment's start: the robot's odometry, no command yet
+                spec = self.spec
+                self._drive.start(
+                    ids, speed[fresh] / spec.max_linear_speed_mps, yaw_rate[fresh] / spec.max_angular_speed_radps
+                )
             fresh[:] = False
         proprio = np.empty((self.num_robots, self.spec.observation.proprio_dim), dtype=np.float32)
         write_proprio(
@@ -125,7 +136,9 @@ class PolicyRunner:
             self.spec.max_linear_speed_mps,
             self.spec.max_angular_speed_radps,
             self._last_command,
+            None if self._drive is None else self._drive.flat(),
         )
+        self._last_proprio = proprio
         obs = {"scan": self._history.stack(), "proprio": proprio}
         self.last_observation = obs
         actions = self.graph.run(obs)

@@ -19,7 +19,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from warehouse_mj.errors import UserError
-from warehouse_mj.observation import LAST_COMMAND_FIELDS, PROPRIO_FIELDS, SCAN_STACK, ObservationSpec
+from warehouse_mj.observation import (
+    DRIVE_FIELDS,
+    LAST_COMMAND_FIELDS,
+    MAX_DRIVE_HISTORY_STEPS,
+    PROPRIO_FIELDS,
+    SCAN_STACK,
+    ObservationSpec,
+    drive_history_fields,
+)
 
 if TYPE_CHECKING:
     from warehouse_mj.robot import RobotSpec
@@ -88,6 +96,7 @@ class DeploySpec:
     action_high: tuple[float, float]
     scan_spacing_steps: int = 1  # control periods between the stacked scans
     last_command: bool = False  # the proprioception ends with the last command sent (LAST_COMMAND_FIELDS)
+    drive_history_steps: int = 0  # ... and then earlier periods' odometry and commands (drive_history_fields)
 
     @classmethod
     def from_robot(
@@ -109,18 +118,19 @@ class DeploySpec:
             action_high=(float(high[0]), float(high[1])),
             scan_spacing_steps=observation.scan_spacing_steps,
             last_command=observation.last_command,
+            drive_history_steps=observation.drive_history_steps,
         )
 
     @property
     def observation(self) -> ObservationSpec:
         """What the policy reads, as the environment's ``ObservationSpec``."""
-        return ObservationSpec(self.scan.stack, self.scan_spacing_steps, self.last_command)
+        return ObservationSpec(self.scan.stack, self.scan_spacing_steps, self.last_command, self.drive_history_steps)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for the export's JSON metadata (the proprioception by name; no flag for the last command)."""
         out = asdict(self)
         out["action_low"], out["action_high"] = list(self.action_low), list(self.action_high)
-        del out["last_command"]
+        del out["last_command"], out["drive_history_steps"]
         out["proprio_fields"] = list(self.observation.proprio_fields)
         return out
 
@@ -135,8 +145,12 @@ class DeploySpec:
             raise bad(f"expected a mapping, got {type(data).__name__}")
         fields = data.get("proprio_fields", list(PROPRIO_FIELDS))  # exports before the field: the paper's
         known = (list(PROPRIO_FIELDS), list(PROPRIO_FIELDS + LAST_COMMAND_FIELDS))
-        if not isinstance(fields, list) or fields not in known:
-            raise bad(f"its proprioception is {fields}, this code builds {' or '.join(map(str, known))}")
+        history_steps = _drive_history_steps(fields, len(known[1]))
+        if not isinstance(fields, list) or (fields not in known and history_steps is None):
+            raise bad(
+                f"its proprioception is {fields}, this code builds {' or '.join(map(str, known))}, "
+                "the latter followed by drive_history_fields(k)"
+            )
         try:
             scan = dict(data["scan"])
             scan_def = ScanDefinition(
@@ -157,7 +171,8 @@ class DeploySpec:
                 action_low=low,  # type: ignore[arg-type]
                 action_high=high,  # type: ignore[arg-type]
                 scan_spacing_steps=_integer(data.get("scan_spacing_steps", 1)),
-                last_command=fields == known[1],
+                last_command=fields == known[1] or bool(history_steps),
+                drive_history_steps=history_steps or 0,
             )
         except KeyError as exc:
             raise bad(f"lacks {exc.args[0]!r}") from None
@@ -180,6 +195,18 @@ class DeploySpec:
         if not all(lo < hi for lo, hi in zip(self.action_low, self.action_high, strict=True)):
             return f"the action box needs low < high, got {self.action_low} and {self.action_high}"
         return None
+
+
+def _drive_history_steps(fields: object, base: int) -> int | None:
+    """The k >= 1 of ``fields`` that are the last-command proprioception then ``drive_history_fields(k)``, or None."""
+    if not isinstance(fields, list) or len(fields) <= base:
+        return None
+    head = list(PROPRIO_FIELDS + LAST_COMMAND_FIELDS)
+    extra = len(fields) - base
+    steps, rest = divmod(extra, len(DRIVE_FIELDS))
+    if rest or not 1 <= steps <= MAX_DRIVE_HISTORY_STEPS:
+        return None
+    return steps if fields == head + list(drive_history_fields(steps)) else None
 
 
 def _integer(value: object) -> int:

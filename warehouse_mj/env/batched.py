@@ -37,7 +37,7 @@ from warehouse_mj.interface import (
     StepResult,
 )
 from warehouse_mj.nearmiss import NearMissConfig, NearMissEvents, NearMissMonitor, NearMissState
-from warehouse_mj.observation import ScanHistory, normalize_scan, write_proprio
+from warehouse_mj.observation import DriveHistory, ScanHistory, normalize_scan, write_proprio
 from warehouse_mj.obstacles import obstacle_counts
 from warehouse_mj.planners import RouteFollower
 from warehouse_mj.privileged import DRAW_TERMS, PRIVILEGED_DIM, PRIVILEGED_GROUP
@@ -150,6 +150,8 @@ class WarehouseNavBatch(ActionSpace):
         self.ranges_m = np.zeros((n, beams), dtype=np.float32)  # float32: mm steps at 12 m, half the traffic
         self.proprio = np.zeros((n, self.observation_spec.proprio_dim), dtype=np.float32)
         self.last_command = np.zeros((n, 2))  # [v m/s, w rad/s] sent last period, after the action box's clip
+        steps = self.observation_spec.drive_history_steps
+        self.drive_history = DriveHistory(n, steps) if steps else None  # earlier periods' odometry and commands
         self.monitor = NearMissMonitor(self.near_miss_config, self.robot, n, self.control_period_s)
         self.events = NearMissEvents(n, self.near_miss_config, kinds=len(COLLISION_KINDS))
         self.follower = RouteFollower(n, config.lookahead_m)
@@ -231,6 +233,11 @@ class WarehouseNavBatch(ActionSpace):
         self.events.reset(ids, self.clearance_m[ids])  # a spawn pose in the event zone is no event
         self.scan_history.fill(ids, self._normalized_scan(self.ranges_m[ids]))
         self.last_command[ids] = 0.0
+        if self.drive_history is not None:  # a start's history: the robot at rest, no command yet
+            robot = self.robot
+            self.drive_history.start(
+                ids, self.speed[ids] / robot.max_linear_speed_mps, self.yaw_rate[ids] / robot.max_angular_speed_radps
+            )
         _, self.remaining_m[ids] = self._follow(ids)
         self._write_privileged(np.unique(self.world_of_env[ids]))
 
@@ -311,6 +318,7 @@ class WarehouseNavBatch(ActionSpace):
             robot.max_linear_speed_mps,
             robot.max_angular_speed_radps,
             self.last_command,
+            None if self.drive_history is None else self.drive_history.flat(),
         )
         self.subgoal_xy[:] = subgoal
         if ids is None:
@@ -365,6 +373,8 @@ class WarehouseNavBatch(ActionSpace):
         self._write_privileged()
         near = self._near = self.monitor.update(self.ranges_m, self.speed, self.yaw_rate)
         prev_remaining = self.remaining_m.copy()
+        if self.drive_history is not None:
+            self.drive_history.push(self.proprio)  # last period's, before _follow writes this period's
         _, self.remaining_m = self._follow()
         dt = self.control_period_s
         stats = self.stats

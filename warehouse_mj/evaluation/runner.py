@@ -289,6 +289,12 @@ def run_fingerprint(spec: EvalSpec) -> str:
         from warehouse_mj.planners.dwa import DWAConfig
 
         digest.update(json.dumps(dataclasses.asdict(DWAConfig()), sort_keys=True).encode())
+    elif spec.policy == "dwa_worst_case":
+        from warehouse_mj.planners.dwa import DWAConfig
+        from warehouse_mj.robot import load_robot_spec
+
+        config = DWAConfig.worst_case(load_robot_spec(), 1.0 / EnvConfig().control_hz)
+        digest.update(json.dumps({"worst_case": dataclasses.asdict(config)}, sort_keys=True).encode())
     elif spec.policy in ("privileged_dwa", "tracked_dwa"):
         from warehouse_mj.planners.dwa import DWAConfig
         from warehouse_mj.planners.privileged_dwa import PrivilegedDWAConfig
@@ -304,8 +310,9 @@ def run_fingerprint(spec: EvalSpec) -> str:
         for part in (policy, policy.with_name(policy.name + ".data")):  # ONNX weights may sit beside it
             if part.is_file():
                 digest.update(part.read_bytes())
-    ranges = RandomizationPreset.load(spec.randomization).ranges
-    digest.update(json.dumps(ranges, sort_keys=True).encode())
+    # to_dict() is the ranges alone for a preset without an adverse block (JSON writes a tuple as a
+    # list), so runs recorded before the block still resume
+    digest.update(json.dumps(RandomizationPreset.load(spec.randomization).to_dict(), sort_keys=True).encode())
     near_miss = dataclasses.asdict(NearMissConfig.load(spec.near_miss))
     digest.update(json.dumps(near_miss, sort_keys=True).encode())
     digest.update(assets.DIFFBOT_XML.read_bytes())

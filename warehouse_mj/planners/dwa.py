@@ -115,6 +115,29 @@ class DWAConfig:
         """Number of simulated poses per trajectory (the current pose not counted)."""
         return max(1, round(self.sim_time_s / self.sim_step_s))
 
+    @classmethod
+    def worst_case(cls, robot: RobotSpec, control_period_s: float, mass_scale: float = 1.1) -> DWAConfig:
+        """The defaults configured as an integrator would for the robot's specified worst case.
+
+        Braking counts on the deceleration the drive still has at the rated payload, the weakest
+        motors and ``mass_scale`` (the top of the build's spread; ``RobotSpec.worst_case_decel_mps2``)
+        instead of 80% of the unloaded robot's; the reaction time is one control period plus the
+        scan's and the drive's latency budgets; and the horizon is long enough to see where a
+        stop from top speed ends (reaction plus half the braking time, the admissibility rule's
+        stopping point), so that no obstacle past the horizon can be one the robot cannot stop
+        for. Everything else keeps the tuned defaults.
+        """
+        base = cls()
+        decel_fraction = robot.worst_case_decel_mps2(mass_scale) / robot.max_decel_mps2
+        reaction_s = control_period_s + robot.latency_budget_s
+        stop_s = reaction_s + 0.5 * robot.max_linear_speed_mps / (decel_fraction * robot.max_decel_mps2)
+        sim_time_s = max(base.sim_time_s, math.ceil(stop_s / base.sim_step_s - 1e-9) * base.sim_step_s)
+        return cls(
+            decel_fraction=min(decel_fraction, 1.0),
+            reaction_time_s=round(reaction_s, 9),
+            sim_time_s=round(sim_time_s, 9),
+        )
+
 
 def footprint_disks(half_x_m: float, half_y_m: float, along: int, across: int) -> tuple[np.ndarray, float]:
     """Centres (complex x + iy, robot frame) and radius of ``along`` x ``across`` disks covering the footprint.

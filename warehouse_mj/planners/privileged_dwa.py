@@ -63,6 +63,8 @@ from warehouse_mj.robot import RobotSpec
 from warehouse_mj.validation import refuse_unknown_keys
 
 _FIELD = {name: k for k, name in enumerate(PRIVILEGED_FIELDS)}
+# the draws that set the drive's deceleration and the reaction (drive_from_draws)
+_DRIVE_DRAWS = ("motor_strength_scale", "mass_scale", "payload_kg", "lidar_latency_ms", "actuation_latency_ms")
 
 
 @dataclass(frozen=True)
@@ -85,6 +87,13 @@ class PrivilegedDWAConfig:
     # Turn-around escapes (with escape_drive_s > 0): turn in place through each angle (rad,
     # positive to the left), then drive away straight (see turnaround_schedules); () for none.
     turnaround_angles_rad: tuple[float, ...] = (0.5 * math.pi, -0.5 * math.pi, math.pi)
+    # Read the episode's drive from the privileged group's draws (motor strength, mass, payload,
+    # latencies): the robot's paths ramp at the deceleration and acceleration that drive really
+    # has, and every candidate's speed is capped so that stopping from it (a control period and
+    # both latencies of reaction, then that deceleration) takes no longer a way than DWA's own
+    # settings count on from top speed. A teacher for a robot whose drive varies (issue 23);
+    # False: the nominal drive, as measured before.
+    drive_from_draws: bool = False
 
     def __post_init__(self) -> None:
         if not (self.horizon_s > 0 and self.step_s > 0 and self.margin_m >= 0):
@@ -167,6 +176,11 @@ class PrivilegedDWAPolicy:
         # candidates: proposal, slower arcs, harder turns at two speeds, brake turning, brake straight, escapes
         self.brake_index = 1 + len(cfg.slow_fractions) + 2 * len(cfg.turn_offsets_radps) + 1
         self._turnaround_v, self._turnaround_w = self._turnaround_commands()  # (T, E), fixed by the config
+        self.control_period_s = float(control_period_s)
+        # the episode's drive (drive_from_draws): (N, 1) speed cap, deceleration and acceleration per step
+        self._speed_cap_mps: np.ndarray | None = None
+        self._decel_mps2: np.ndarray | float = robot.max_decel_mps2
+        self._accel_mps2: np.ndarray | float = robot.max_accel_mps2
 
     def reset(self, done: np.ndarray) -> None:
         """Environments whose mask is true start anew (DWA's memory of its last command)."""
@@ -198,7 +212,30 @@ class PrivilegedDWAPolicy:
         # what the wheels allow: |v| + |w| track / 2 <= v_max (the drive's own clip)
         w_all = np.clip(w_all, -w_max, w_max)
         v_all = np.minimum(v_all, np.maximum(v_max - np.abs(w_all) * 0.5 * self.robot.track_width_m, 0.0))
+        if self._speed_cap_mps is not None:
+            v_all = np.minimum(v_all, self._speed_cap_mps)
         return v_all, w_all
+
+    def read_drive(self, privileged: np.ndarray) -> None:
+        """Set the drive of every environment from its draws (``drive_from_draws``; see the config).
+
+        The stop DWA counts on from top speed: its reaction time at top speed, then its braking
+        deceleration. The cap v solves reaction_s v + v^2 / (2 decel) = that distance, with this
+        episode's reaction (a control period plus the lidar's and the drive's latency) and
+        deceleration (``RobotSpec.drive_decel_mps2`` of its motor strength, mass and payload).
+        """
+        robot, dwa = self.robot, self.dwa
+        draw = {name: privileged[:, _FIELD[f"draw_{name}"]].astype(np.float64) for name in _DRIVE_DRAWS}
+        decel = robot.drive_decel_mps2(draw["motor_strength_scale"], draw["mass_scale"], draw["payload_kg"])
+        scale = decel / robot.max_decel_mps2  # the torque limit scales acceleration alike
+        reaction_s = self.control_period_s + 1e-3 * (draw["lidar_latency_ms"] + draw["actuation_latency_ms"])
+        v_top = dwa.v_max_mps
+        budget_m = dwa.config.reaction_time_s * v_top + v_top**2 / (2.0 * dwa.brake_decel_mps2)
+        # reaction_s v + v^2 / (2 decel) = budget_m, the positive root
+        cap = decel * (np.sqrt(reaction_s**2 + 2.0 * budget_m / decel) - reaction_s)
+        self._speed_cap_mps = np.minimum(cap, v_top)[:, None]
+        self._decel_mps2 = decel[:, None]
+        self._accel_mps2 = robot.max_accel_mps2 * scale[:, None]
 
     def robot_paths(
         self,
@@ -222,7 +259,7 @@ class PrivilegedDWAPolicy:
             v_target[brake_after_steps:] = 0.0
             w_target[brake_after_steps:] = 0.0
         dt = self.config.step_s
-        accel, decel = self.robot.max_accel_mps2 * dt, self.robot.max_decel_mps2 * dt
+        accel, decel = self._accel_mps2 * dt, self._decel_mps2 * dt  # (N, 1) per episode with drive_from_draws
         speed = np.broadcast_to(v0_mps[:, None], v_target.shape[1:]).astype(float)
         heading = np.zeros(v_target.shape[1:])
         position = np.zeros(v_target.shape[1:], dtype=complex)
@@ -311,6 +348,8 @@ class PrivilegedDWAPolicy:
     def act(self, obs: dict[str, np.ndarray], state: NavState | None = None) -> np.ndarray:
         """(N, 2) commands from the lidar, odometry, subgoal and the predicted people and AGVs."""
         obstacles = self.predicted_obstacles(obs)
+        if self.config.drive_from_draws:
+            self.read_drive(np.asarray(obs[PRIVILEGED_GROUP]))
         proprio = np.asarray(obs["proprio"], dtype=np.float64)
         # the odometry as DWA reads it, against the previous command (before DWA's act replaces it)
         v0, _ = self.dwa.plausible_odometry(proprio[:, 0] * self.dwa.v_max_mps, proprio[:, 1] * self.dwa.w_max_radps)

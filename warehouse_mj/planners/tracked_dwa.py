@@ -38,6 +38,8 @@ class TrackedDWAPolicy(PrivilegedDWAPolicy):
     ) -> None:
         # AGVs are never predicted along a track they cannot be known to follow
         config = config or PrivilegedDWAConfig()
+        if config.drive_from_draws:
+            raise ValueError("tracked_dwa reads no ground truth: drive_from_draws is privileged_dwa's alone")
         if config.agv_along_track:
             config = replace(config, agv_along_track=False)
         super().__init__(robot, num_envs, control_period_s, config, dwa_config)

@@ -41,6 +41,12 @@
     <numeric name="lidar_x_m" data="0.0"/>
     <numeric name="lidar_height_m" data="0.20"/>
     <numeric name="lidar_rate_hz" data="10"/>
+    <!-- The conditions the robot is specified for (README.md): what a worst-case stop must hold in. -->
+    <numeric name="rated_payload_kg" data="50"/>
+    <numeric name="min_floor_friction_scale" data="0.5"/>
+    <numeric name="min_motor_strength_scale" data="0.8"/>
+    <numeric name="lidar_latency_budget_ms" data="120"/>
+    <numeric name="actuation_latency_budget_ms" data="80"/>
   </custom>
 
   <default>

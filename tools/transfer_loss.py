@@ -1,0 +1,87 @@
+"""What each policy loses from nominal to the reality gap, and whether one loses less, episode by episode.
+
+Issue 23's bar compares what policies lose under ``reality_gap``: the near-miss policy must lose
+less than the binary ablation and both DWA rows, with the paired difference's interval clear of
+zero. Every evaluation of the seed-0 set runs the same seeded episodes, so a policy's loss on one
+episode is its success there under nominal minus its success there under the gap (1, 0 or -1),
+and two policies' losses compare episode by episode: the mean of (loss of A - loss of B) over
+the episodes all four folders share, with a 95% bootstrap interval (``evaluation.metrics``).
+
+Each ``--policy NAME NOMINAL_DIR GAP_DIR`` names a policy and its two finished evaluation folders
+(``episodes.jsonl`` in each); the first is the one compared with every other. Prints a Markdown
+table: success under both, the loss, and the paired difference of losses against the first.
+
+    .venv/bin/python tools/transfer_loss.py --policy near_miss runs/a/nominal runs/a/gap
+        --policy dwa runs/d/nominal runs/d/gap [--out results/transfer.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from warehouse_mj.errors import UserError
+from warehouse_mj.evaluation.metrics import episode_key, mean_difference
+from warehouse_mj.evaluation.runner import EPISODES_FILE, read_episodes
+from warehouse_mj.fileio import write_text_atomic
+
+
+def success_by_episode(folder: Path) -> dict[tuple[int, int, int], int]:
+    """1 or 0 per seeded episode of a finished evaluation folder; UserError if it holds none."""
+    records = read_episodes(folder / EPISODES_FILE)
+    if not records:
+        raise UserError(f"{folder} holds no {EPISODES_FILE}: give a finished evaluation folder")
+    return {episode_key(r): int(r["outcome"] == "success") for r in records}
+
+
+def transfer_table(policies: list[tuple[str, Path, Path]]) -> str:
+    """The Markdown table of the module docstring."""
+    runs = [(name, success_by_episode(nominal), success_by_episode(gap)) for name, nominal, gap in policies]
+    shared = set.intersection(*(set(nominal) & set(gap) for _, nominal, gap in runs))
+    if not shared:
+        raise UserError("the folders share no episode: evaluate every policy on the same set (--seed, --layout)")
+    keys = sorted(shared)
+    losses = {name: [nominal[k] - gap[k] for k in keys] for name, nominal, gap in runs}
+    first = runs[0][0]
+    lines = [
+        f"{len(keys)} episodes shared by every folder; loss = success under nominal minus under reality_gap "
+        f"(points); the paired difference is {first}'s loss minus the row's, episode by episode, "
+        "with a 95% bootstrap interval (negative: the first loses less).",
+        "",
+        f"| policy | success nominal % | success reality_gap % | loss (points) | {first}'s loss minus this (points) |",
+        "|---|---|---|---|---|",
+    ]
+    for name, nominal, gap in runs:
+        nominal_pct = 100.0 * sum(nominal[k] for k in keys) / len(keys)
+        gap_pct = 100.0 * sum(gap[k] for k in keys) / len(keys)
+        if name == first:
+            paired = "-"
+        else:
+            diff = mean_difference([a - b for a, b in zip(losses[first], losses[name], strict=True)])
+            low, high = diff["ci"]
+            paired = f"{100 * diff['mean']:+.1f} [{100 * low:+.1f}, {100 * high:+.1f}]"
+        lines.append(f"| {name} | {nominal_pct:.1f} | {gap_pct:.1f} | {nominal_pct - gap_pct:.1f} | {paired} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--policy", nargs=3, action="append", required=True, metavar=("NAME", "NOMINAL_DIR", "GAP_DIR"))
+    parser.add_argument("--out", type=Path, help="write the table here as well (atomically)")
+    args = parser.parse_args(argv)
+    try:
+        if len(args.policy) < 2:
+            raise UserError("give at least two --policy entries: the first is compared with the others")
+        table = transfer_table([(name, Path(nominal), Path(gap)) for name, nominal, gap in args.policy])
+        if args.out:
+            write_text_atomic(args.out, table)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(table, end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
