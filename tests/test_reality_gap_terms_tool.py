@@ -35,3 +35,25 @@ def test_one_line_per_group_between_nominal_and_the_whole_gap(tmp_path):
     assert all(0.0 <= line["success_rate"] <= 1.0 for line in lines)
     refused = subprocess.run([*tool, "--seed", "0"], capture_output=True, text=True, timeout=60)
     assert refused.returncode == 2 and refused.stderr.startswith("error: ") and refused.stderr.count("\n") == 1
+
+
+def test_written_presets_load_as_the_groups_for_the_evaluation_cli(tmp_path):
+    from warehouse_mj.randomization import RandomizationPreset
+
+    tool = [sys.executable, str(TOOLS / "reality_gap_terms.py")]
+    result = subprocess.run(
+        [*tool, "--write-presets", str(tmp_path / "gap"), "--groups", "drive", "latency"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == [str(tmp_path / "gap" / f"gap_{g}.yaml") for g in ("drive", "latency")]
+    nominal, gap = preset_ranges("nominal"), preset_ranges("reality_gap")
+    for group in ("drive", "latency"):
+        loaded = RandomizationPreset.load(str(tmp_path / "gap" / f"gap_{group}.yaml")).ranges
+        assert {term: list(bounds) for term, bounds in loaded.items()} == group_preset(nominal, gap, GROUPS[group])
+    (tmp_path / "file").write_text("")
+    for args in (["dwa", "--write-presets", str(tmp_path / "x")], ["--write-presets", str(tmp_path / "file")], []):
+        refused = subprocess.run([*tool, *args], capture_output=True, text=True, timeout=120)
+        assert refused.returncode == 2 and refused.stderr.startswith("error: ") and refused.stderr.count("\n") == 1

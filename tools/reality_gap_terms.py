@@ -10,6 +10,10 @@ the whole gap first and last. The presets are read from ``warehouse_mj/presets/r
 so the groups follow whatever the shipped presets say.
 
     .venv/bin/python tools/reality_gap_terms.py POLICY [--episodes 200] [--groups lidar latency ...]
+
+The harness never runs the evaluation set. For the final tables, ``--write-presets DIR`` writes
+each group's preset as ``DIR/gap_GROUP.yaml`` instead, for ``warehouse-mj eval --randomization
+DIR/gap_GROUP.yaml --seed 0 ...`` (the seed-0 set), and runs nothing.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import yaml
 from tune_eval import add_harness_arguments, harness_of, tuning_row
 
 from warehouse_mj.errors import UserError
+from warehouse_mj.fileio import write_text_atomic
 from warehouse_mj.randomization import RandomizationPreset
 
 GROUPS: dict[str, tuple[str, ...]] = {
@@ -59,13 +64,42 @@ def group_preset(nominal: dict, gap: dict, terms: tuple[str, ...]) -> dict[str, 
     return {key: (gap[key] if key in terms else value) for key, value in nominal.items()}
 
 
+def write_group_presets(folder: Path, groups: list[str]) -> list[Path]:
+    """Write ``folder/gap_GROUP.yaml`` for each group (atomically); the paths written."""
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"--write-presets: {folder} is not a folder")
+    nominal, gap = preset_ranges("nominal"), preset_ranges("reality_gap")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for group in groups:
+            path = folder / f"gap_{group}.yaml"
+            header = f"# nominal with {', '.join(GROUPS[group])} at reality_gap's range (tools/reality_gap_terms.py)\n"
+            write_text_atomic(path, header + yaml.safe_dump(group_preset(nominal, gap, GROUPS[group])))
+            paths.append(path)
+    except OSError as exc:
+        raise UserError(f"--write-presets: cannot write into {folder}: {exc.strerror}") from exc
+    return paths
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("policy", help="dwa, a .pt checkpoint or an .onnx policy")
+    parser.add_argument("policy", nargs="?", help="dwa, a .pt checkpoint or an .onnx policy")
     parser.add_argument("--groups", nargs="+", default=list(GROUPS), choices=list(GROUPS))
+    parser.add_argument(
+        "--write-presets", metavar="DIR", type=Path, help="write each group's preset to DIR/gap_GROUP.yaml and exit"
+    )
     add_harness_arguments(parser)
     args = parser.parse_args()
     try:
+        if args.write_presets is not None:
+            if args.policy is not None:
+                raise UserError("--write-presets runs nothing: leave the policy out")
+            for path in write_group_presets(args.write_presets, args.groups):
+                print(path)
+            return 0
+        if args.policy is None:
+            raise UserError("name a policy (dwa, a .pt checkpoint or an .onnx policy), or --write-presets DIR")
         if args.randomization != "nominal":
             raise UserError("--randomization: the groups are built on nominal; leave it out")
         base = harness_of(args)
