@@ -120,3 +120,23 @@ def test_the_environment_gives_the_drive_history_of_the_periods_before():
     np.testing.assert_array_equal(fresh[0, 10:14], fresh[0, DRIVE_COLUMNS])
     np.testing.assert_array_equal(fresh[1], now[1])  # the other environment is untouched
     env.close()
+
+
+def test_proprio_layout_inverts_proprio_fields_and_refuses_other_lists():
+    from warehouse_mj.observation import MAX_DRIVE_HISTORY_STEPS
+
+    for last_command, steps in [(False, 0), (True, 0), (True, 1), (True, MAX_DRIVE_HISTORY_STEPS)]:
+        spec = ObservationSpec(last_command=last_command, drive_history_steps=steps)
+        assert ObservationSpec.proprio_layout(list(spec.proprio_fields)) == (last_command, steps)
+        assert ObservationSpec.proprio_layout(spec.proprio_fields) == (last_command, steps)
+    with_history = list(ObservationSpec(last_command=True, drive_history_steps=2).proprio_fields)
+    for bad in (
+        with_history[:-1],  # a torn history
+        with_history[:4] + with_history[6:],  # a history without the last command
+        with_history[:6] + with_history[10:] + with_history[6:10],  # newest first
+        list(ObservationSpec(last_command=True, drive_history_steps=MAX_DRIVE_HISTORY_STEPS + 1).proprio_fields),
+        [],
+        "speed_fraction",
+        None,
+    ):
+        assert ObservationSpec.proprio_layout(bad) is None

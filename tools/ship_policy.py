@@ -469,13 +469,13 @@ def _scan_history(stack: int, spacing: int, period_s: float) -> str:
 
 def _last_command_text(fields: Sequence[str]) -> str:
     """The proprioception's last-command and drive-history fields in words, or nothing for a policy without them."""
-    from warehouse_mj.observation import LAST_COMMAND_FIELDS, PROPRIO_DIM, drive_history_fields
+    from warehouse_mj.observation import ObservationSpec
 
-    if tuple(fields[PROPRIO_DIM : PROPRIO_DIM + len(LAST_COMMAND_FIELDS)]) != LAST_COMMAND_FIELDS:
+    last_command, steps = ObservationSpec.proprio_layout(list(fields)) or (False, 0)
+    if not last_command:
         return ""
     text = "; then the last command sent, on the same two scales"
-    steps = (len(fields) - PROPRIO_DIM - len(LAST_COMMAND_FIELDS)) // 4
-    if steps and tuple(fields[PROPRIO_DIM + len(LAST_COMMAND_FIELDS) :]) == drive_history_fields(steps):
+    if steps:
         text += f"; then the odometry and last command of the {steps} periods before, oldest first (the drive history)"
     return text
 

@@ -106,6 +106,24 @@ class ObservationSpec:
             + drive_history_fields(self.drive_history_steps)
         )
 
+    @staticmethod
+    def proprio_layout(fields: object) -> tuple[bool, int] | None:
+        """(last_command, drive_history_steps) of the spec whose ``proprio_fields`` are ``fields``, or None.
+
+        The inverse of ``proprio_fields``, for readers of recorded field lists (an export's deploy
+        block, a model card): the one place that knows which lists this code builds.
+        """
+        if not isinstance(fields, list | tuple):
+            return None
+        fields = tuple(fields)
+        if fields == PROPRIO_FIELDS:
+            return False, 0
+        head = PROPRIO_FIELDS + LAST_COMMAND_FIELDS
+        steps, rest = divmod(len(fields) - len(head), len(DRIVE_FIELDS))
+        if fields[: len(head)] != head or rest or not 0 <= steps <= MAX_DRIVE_HISTORY_STEPS:
+            return None
+        return (True, steps) if fields[len(head) :] == drive_history_fields(steps) else None
+
     @property
     def proprio_dim(self) -> int:
         """How many proprioceptive values."""

@@ -20,13 +20,10 @@ import numpy as np
 
 from warehouse_mj.errors import UserError
 from warehouse_mj.observation import (
-    DRIVE_FIELDS,
     LAST_COMMAND_FIELDS,
-    MAX_DRIVE_HISTORY_STEPS,
     PROPRIO_FIELDS,
     SCAN_STACK,
     ObservationSpec,
-    drive_history_fields,
 )
 
 if TYPE_CHECKING:
@@ -144,13 +141,14 @@ class DeploySpec:
         if not isinstance(data, Mapping):
             raise bad(f"expected a mapping, got {type(data).__name__}")
         fields = data.get("proprio_fields", list(PROPRIO_FIELDS))  # exports before the field: the paper's
-        known = (list(PROPRIO_FIELDS), list(PROPRIO_FIELDS + LAST_COMMAND_FIELDS))
-        history_steps = _drive_history_steps(fields, len(known[1]))
-        if not isinstance(fields, list) or (fields not in known and history_steps is None):
+        layout = ObservationSpec.proprio_layout(fields) if isinstance(fields, list) else None
+        if layout is None:
+            known = (list(PROPRIO_FIELDS), list(PROPRIO_FIELDS + LAST_COMMAND_FIELDS))
             raise bad(
                 f"its proprioception is {fields}, this code builds {' or '.join(map(str, known))}, "
                 "the latter followed by drive_history_fields(k)"
             )
+        last_command, history_steps = layout
         try:
             scan = dict(data["scan"])
             scan_def = ScanDefinition(
@@ -171,8 +169,8 @@ class DeploySpec:
                 action_low=low,  # type: ignore[arg-type]
                 action_high=high,  # type: ignore[arg-type]
                 scan_spacing_steps=_integer(data.get("scan_spacing_steps", 1)),
-                last_command=fields == known[1] or bool(history_steps),
-                drive_history_steps=history_steps or 0,
+                last_command=last_command,
+                drive_history_steps=history_steps,
             )
         except KeyError as exc:
             raise bad(f"lacks {exc.args[0]!r}") from None
@@ -195,18 +193,6 @@ class DeploySpec:
         if not all(lo < hi for lo, hi in zip(self.action_low, self.action_high, strict=True)):
             return f"the action box needs low < high, got {self.action_low} and {self.action_high}"
         return None
-
-
-def _drive_history_steps(fields: object, base: int) -> int | None:
-    """The k >= 1 of ``fields`` that are the last-command proprioception then ``drive_history_fields(k)``, or None."""
-    if not isinstance(fields, list) or len(fields) <= base:
-        return None
-    head = list(PROPRIO_FIELDS + LAST_COMMAND_FIELDS)
-    extra = len(fields) - base
-    steps, rest = divmod(extra, len(DRIVE_FIELDS))
-    if rest or not 1 <= steps <= MAX_DRIVE_HISTORY_STEPS:
-        return None
-    return steps if fields == head + list(drive_history_fields(steps)) else None
 
 
 def _integer(value: object) -> int:
