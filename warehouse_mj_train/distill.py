@@ -29,7 +29,10 @@ round), ``epochs`` (passes over the whole set after each round), ``batch_size``,
 ``override_weight``, ``finetune_std`` (the actor's Gaussian std when PPO takes over: exploration
 around the imitation rather than the preset's initial 0.6) and ``critic_warmup_iterations`` (PPO
 iterations in which only the critic learns: a fresh critic's advantages would otherwise pull the
-student away from what it imitated).
+student away from what it imitated) and ``anchor_learning_rate`` (0 by default: how fast PPO
+fine-tuning is pulled back towards the distilled student after each update, ``NearMissPPO.anchor``;
+issue 23 measured that the PPO stage is what loses the reality gap, 45.5% to 13.1%, while the
+student it starts from keeps it).
 """
 
 from __future__ import annotations
@@ -75,6 +78,7 @@ class DistillConfig:
     override_weight: float = 5.0
     finetune_std: float = 0.1
     critic_warmup_iterations: int = 50
+    anchor_learning_rate: float = 0.0  # Adam's, pulling PPO fine-tuning back towards the student (0: none)
 
     @classmethod
     def from_dict(cls, values: Any, source: str) -> DistillConfig:
@@ -101,6 +105,9 @@ class DistillConfig:
             value = getattr(out, key)
             if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
                 raise UserError(f"{source}: distill.{key} must be a positive number, got {value!r}")
+        value = out.anchor_learning_rate
+        if isinstance(value, bool) or not isinstance(value, int | float) or not (math.isfinite(value) and value >= 0):
+            raise UserError(f"{source}: distill.anchor_learning_rate must be a number >= 0, got {value!r}")
         return out
 
     def teacher_config(self) -> Any:

@@ -18,6 +18,15 @@ Modes (``near_miss_mode``):
   trained on its own GAE returns, with its own optimiser, before each PPO update.
 - ``off``: rsl-rl's PPO (the binary and reward-shaped baselines use it, so every run shares one code path).
 
+Anchor (``anchor``, set by the trainer for a distilled student with ``distill.anchor_learning_rate``
+> 0): after rsl-rl's update, one pass over the rollout in the PPO's mini-batches pulls the actor
+back towards a frozen copy of the distilled student, minimising ``|tanh(mean) - tanh(mean_student)|^2``
+(the distillation's loss, with the student as the label) with its own Adam at that learning rate.
+Its own optimiser, and a learning rate rather than a loss weight, because Adam's steps are
+blind to a loss's scale: how far the anchor pulls each iteration is its learning rate times its
+steps, against the PPO's. The PPO stage was what lost the reality gap (issue 23: the student kept
+45.5%, its fine-tuning 13.1%); the anchor bounds how far fine-tuning wanders from the imitation.
+
 lambda comes from a :class:`~warehouse_mj_train.schedule.LambdaSchedule` fed with every finished
 episode's success; it advances once per iteration, is saved in ``save()`` and restored by ``load()``.
 
@@ -79,6 +88,19 @@ class NearMissPPO(PPO):
             self.penalty_values = torch.zeros(shape, device=self.device)
             self.penalty_returns = torch.zeros(shape, device=self.device)
             self._penalty_value: torch.Tensor | None = None
+        self.anchor_actor: MLPModel | None = None
+        self._anchor_optimizer_state: dict | None = None  # a checkpoint's, until anchor() builds the optimiser
+
+    def anchor(self, student: MLPModel, learning_rate: float) -> None:
+        """Pull the actor towards ``student`` (a frozen copy is kept) after every update, at ``learning_rate``."""
+        if not learning_rate > 0.0:
+            raise ValueError(f"the anchor's learning rate must be positive, got {learning_rate}")
+        self.anchor_actor = copy.deepcopy(student).to(self.device).eval()
+        for parameter in self.anchor_actor.parameters():
+            parameter.requires_grad_(False)
+        self.anchor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=learning_rate)
+        if self._anchor_optimizer_state is not None:  # a resumed run's
+            self.anchor_optimizer.load_state_dict(self._anchor_optimizer_state)
 
     # ----- rollout ---------------------------------------------------------------------------
     def act(self, obs: TensorDict) -> torch.Tensor:
@@ -157,11 +179,36 @@ class NearMissPPO(PPO):
         penalty_loss = self._fit_penalty_critic() if self.penalty_critic is not None else None
         mean_penalty = float(self.penalties.mean())
         losses = super().update()
+        if self.anchor_actor is not None and any(p.requires_grad for p in self.actor.parameters()):
+            losses["anchor"] = self._pull_to_anchor()
         losses["near_miss_lambda"] = self.near_miss_lambda
         losses["near_miss_penalty"] = mean_penalty
         if penalty_loss is not None:
             losses["penalty_value"] = penalty_loss
         return losses
+
+    def _pull_to_anchor(self) -> float:
+        """One pass of the rollout's mini-batches towards the student; the mean squared distance before it.
+
+        Reads the rollout's observations, which rsl-rl's ``storage.clear()`` leaves in place (it
+        only rewinds the write cursor).
+        """
+        observations = self.storage.observations.flatten(0, 1)
+        with torch.no_grad():
+            targets = torch.tanh(self.anchor_actor(observations))
+        size = observations.batch_size[0]
+        mini = size // self.num_mini_batches
+        order = torch.randperm(self.num_mini_batches * mini, device=self.device)
+        total = 0.0
+        for i in range(self.num_mini_batches):
+            idx = order[i * mini : (i + 1) * mini]
+            distance = (torch.tanh(self.actor(observations[idx])) - targets[idx]).pow(2).sum(dim=1).mean()
+            self.anchor_optimizer.zero_grad()
+            distance.backward()
+            nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
+            self.anchor_optimizer.step()
+            total += distance.item()
+        return total / self.num_mini_batches
 
     def _fit_penalty_critic(self) -> float:
         """Regress V_P on the penalty's GAE returns: the PPO epochs and mini-batches, plain MSE."""
@@ -193,6 +240,8 @@ class NearMissPPO(PPO):
         if self.penalty_critic is not None:
             saved["penalty_critic_state_dict"] = self.penalty_critic.state_dict()
             saved["penalty_optimizer_state_dict"] = self.penalty_optimizer.state_dict()
+        if self.anchor_actor is not None:  # the student itself is the run's student.pt
+            saved["anchor_optimizer_state_dict"] = self.anchor_optimizer.state_dict()
         return saved
 
     def load(self, loaded_dict: dict, load_cfg: dict | None = None, strict: bool = True) -> bool:
@@ -209,6 +258,7 @@ class NearMissPPO(PPO):
         if self.penalty_critic is not None and "penalty_critic_state_dict" in loaded_dict:
             self.penalty_critic.load_state_dict(loaded_dict["penalty_critic_state_dict"], strict=strict)
             self.penalty_optimizer.load_state_dict(loaded_dict["penalty_optimizer_state_dict"])
+        self._anchor_optimizer_state = loaded_dict.get("anchor_optimizer_state_dict")  # for anchor() after loading
         return load_iteration
 
     def train_mode(self) -> None:

@@ -236,6 +236,8 @@ class Trainer:
             earlier_minutes = self.student(on_round)
             if on_stage_end is not None:
                 on_stage_end(earlier_minutes)
+        if self.distill_cfg is not None and self.distill_cfg.anchor_learning_rate > 0:
+            self.alg.anchor(self._distilled_student(), self.distill_cfg.anchor_learning_rate)
         self.alg.train_mode()
         for index in range(self.start_iteration, iterations):
             stats = self.iteration(index)
@@ -282,6 +284,24 @@ class Trainer:
         write_text_atomic(self.run_dir / LOG_FILE, json.dumps(rounds, indent=1) + "\n")
         self._write_checkpoint(path, 0, {"stage": "distilled"}, training=False)
         return 0.0
+
+    def _distilled_student(self) -> torch.nn.Module:
+        """The actor as the distillation stage left it: ``RUN/student.pt`` in a copy of the run's actor."""
+        import copy
+
+        from warehouse_mj_train.checkpoint import read_checkpoint
+        from warehouse_mj_train.distill import STUDENT_FILE
+
+        path = self.run_dir / STUDENT_FILE
+        if not path.is_file():
+            raise UserError(f"{path}: distill.anchor_learning_rate needs the run's distilled student, and it is gone")
+        loaded, _ = read_checkpoint(path)
+        student = copy.deepcopy(self.alg.actor)
+        try:
+            student.load_state_dict(loaded["actor_state_dict"], strict=True)
+        except (RuntimeError, KeyError) as exc:
+            raise UserError(f"{path}: does not fit this run's actor: {one_line(exc)}") from None
+        return student
 
     def save(self, index: int) -> Path:
         """Write ``model_<index>.pt`` atomically (policy metadata, critic, optimiser, lambda, episode counter)."""

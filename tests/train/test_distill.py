@@ -74,6 +74,8 @@ def test_the_tracked_teacher_takes_the_same_settings_and_reads_no_ground_truth()
         ({"steps_per_round": 0}, "distill.steps_per_round must be an integer >= 1"),
         ({"override_weight": 0}, "distill.override_weight must be a positive number"),
         ({"finetune_std": "small"}, "distill.finetune_std must be a positive number"),
+        ({"anchor_learning_rate": -1e-4}, "distill.anchor_learning_rate must be a number >= 0"),
+        ({"anchor_learning_rate": True}, "distill.anchor_learning_rate must be a number >= 0"),
         ({"teacher_settings": {"horizon": 3}}, "unknown privileged_dwa setting 'horizon'"),
         ({"teacher_settings": {"escape_drive_s": -1.0}}, "escape_drive_s must be >= 0"),
         ({"teacher_settings": [1]}, "privileged_dwa settings must be a mapping"),
@@ -181,5 +183,54 @@ def test_the_stage_distils_saves_the_student_and_ppo_starts_from_it(tmp_path, mo
         assert trainer.student() == rounds[-1]["minutes"]  # ran before: the run log adds its minutes
         for key, value in student.items():
             torch.testing.assert_close(trainer.alg.actor.state_dict()[key], value)
+    finally:
+        trainer.close()
+
+
+def _distance_to(actor: torch.nn.Module, student: torch.nn.Module, obs: TensorDict) -> float:
+    with torch.no_grad():
+        return float((torch.tanh(actor(obs)) - torch.tanh(student(obs))).pow(2).sum(dim=1).mean())
+
+
+def test_an_anchored_fine_tuning_is_pulled_back_to_the_student_and_resumes_its_optimiser(tmp_path):
+    settings = _settings(anchor_learning_rate=1e-3)
+    run = tmp_path / "run"
+    trainer = Trainer(settings, run)
+    try:
+        trainer.train(iterations=3, checkpoint_every=1, export=False)
+        alg = trainer.alg
+        loaded, _ = read_checkpoint(run / STUDENT_FILE)
+        anchor = alg.anchor_actor.state_dict()
+        assert all(torch.equal(anchor[k], v) for k, v in loaded["actor_state_dict"].items())  # the student itself
+        assert not any(p.requires_grad for p in alg.anchor_actor.parameters())
+        assert "anchor" not in trainer.iteration(0).losses  # a warm-up iteration: the actor is frozen, no pull
+        assert trainer.iteration(3).losses["anchor"] >= 0.0
+        # the pass moves the actor towards the student: moved away, pulled back
+        obs = alg.storage.observations.flatten(0, 1)
+        with torch.no_grad():
+            generator = torch.Generator().manual_seed(0)
+            for parameter in alg.actor.parameters():
+                parameter.add_(0.05 * torch.randn(parameter.shape, generator=generator))
+        before = _distance_to(alg.actor, alg.anchor_actor, obs)
+        for _ in range(20):
+            alg._pull_to_anchor()
+        assert _distance_to(alg.actor, alg.anchor_actor, obs) < 0.5 * before
+    finally:
+        trainer.close()
+
+    def steps(optimizer: torch.optim.Optimizer) -> set[int]:
+        return {int(state["step"]) for state in optimizer.state_dict()["state"].values()}
+
+    trainer = Trainer(settings, run, resume=True)  # from model_2.pt: two anchored iterations of 2 mini-batches
+    try:
+        trainer.train(iterations=4, checkpoint_every=1, export=False)
+        assert steps(trainer.alg.anchor_optimizer) == {6}  # 4 saved, 2 more: the optimiser resumed
+    finally:
+        trainer.close()
+    settings["distill"]["anchor_learning_rate"] = 0.0  # the default: no anchor, no optimiser
+    trainer = Trainer(settings, tmp_path / "plain")
+    try:
+        trainer.train(iterations=2, checkpoint_every=2, export=False)
+        assert trainer.alg.anchor_actor is None and "anchor" not in trainer.iteration(2).losses
     finally:
         trainer.close()
