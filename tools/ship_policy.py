@@ -24,7 +24,8 @@ whole or not at all. Bad input is one ``error: ...`` line and exit code 2.
 
 A shipped policy's evaluation can be measured again without its run folder (runs stay out of
 git): ``--recard training/policies/near_miss --eval-summary ...`` rewrites its card's evaluation
-(and ``--note``, when given) and leaves every shipped file and its sha256 as they are.
+(and ``--note``, when given) and leaves every shipped file and its sha256 as they are; ``--recard``
+alone writes model_card.md again from card.json, in this tool's current layout.
 """
 
 from __future__ import annotations
@@ -392,9 +393,8 @@ def recard(folder: Path, eval_summaries: Sequence[Path], note: str | None = None
     for file_name, facts in card.get("files", {}).items():
         if not (folder / file_name).is_file() or file_facts(folder / file_name) != facts:
             raise UserError(f"{folder / file_name} does not match its card: re-ship it from its run instead")
-    if not eval_summaries:
-        raise UserError("--recard needs --eval-summary: the evaluation to put on the card")
-    card["evaluation"] = evaluation_rows(eval_summaries) or None
+    if eval_summaries:  # else the card's own evaluation, written again
+        card["evaluation"] = evaluation_rows(eval_summaries) or None
     if note is not None:
         card["note"] = note
     write_text_atomic(folder / CARD_JSON, json.dumps(card, indent=1) + "\n")
@@ -577,14 +577,15 @@ def model_card_markdown(card: Mapping[str, Any], folder: str) -> str:
         lines += [
             "Rates in % and near-misses per episode, with 95% intervals (Wilson; bootstrap for the mean).",
             "",
-            "| policy | density | randomization | people | episodes | success (%) | collision (%) "
+            "| policy | density | layout | randomization | people | episodes | success (%) | collision (%) "
             "| near-misses / episode | seeds |",
-            "|---|---|---|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in card["evaluation"]:
             seeds_text = "-" if not r["seeds"] else ", ".join(map(str, r["seeds"]))
             lines.append(
-                f"| {r['policy']} | {r['density']} | {r['randomization']} | {r['people']} | {r['episodes']} "
+                f"| {r['policy']} | {r['density']} | {r.get('layout_preset') or '-'} | {r['randomization']} "
+                f"| {r['people']} | {r['episodes']} "
                 f"| {_pct(r['success_rate'], r['success_rate_ci'])} "
                 f"| {_pct(r['collision_rate'], r['collision_rate_ci'])} "
                 f"| {_mean(r['near_misses_per_episode'], r['near_misses_per_episode_ci'])} | {seeds_text} |"
@@ -623,7 +624,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--checkpoint", help="the checkpoint in RUN_DIR, e.g. model_849.pt")
     parser.add_argument("--name", help="the shipped policy's folder name, e.g. near_miss")
     parser.add_argument(
-        "--recard", type=Path, metavar="FOLDER", help="a shipped policy's folder: rewrite its card's evaluation only"
+        "--recard",
+        type=Path,
+        metavar="FOLDER",
+        help="a shipped policy's folder: rewrite its card (its evaluation too with --eval-summary)",
     )
     parser.add_argument(
         "--eval-summary", type=Path, nargs="+", default=[], metavar="SUMMARY", help="eval summary.json files"
@@ -642,7 +646,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         except UserError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        print(f"rewrote the evaluation of {args.recard}/ ({len(args.eval_summary)} summaries)")
+        what = f"the evaluation ({len(args.eval_summary)} summaries)" if args.eval_summary else "the card"
+        print(f"rewrote {what} of {args.recard}/")
         return 0
     if args.run is None or not args.checkpoint or not args.name:
         parser.error("RUN_DIR, --checkpoint and --name are required (or --recard FOLDER)")

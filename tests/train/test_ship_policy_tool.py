@@ -238,6 +238,16 @@ def test_recard_rewrites_the_evaluation_and_keeps_every_shipped_file(tiny_run, t
     assert row["success_rate"] == expected["success_rate"] and row["episodes"] == expected["episodes"]
     assert card["note"] == "measured again" and "measured again" in after["model_card.md"].decode()
     assert card["files"] == json.loads(before["card.json"])["files"]
+    markdown = after["model_card.md"].decode()
+    assert "| policy | density | layout |" in markdown
+    assert f"| {row['density']} | {row['layout_preset']} |" in markdown
+
+    # alone, --recard writes the markdown again from card.json and changes nothing else
+    (folder / "model_card.md").write_text("stale")
+    result = subprocess.run([sys.executable, str(TOOL), "--recard", str(folder)],
+                            capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert _files(folder) == after
 
     # weights that no longer match their card are not re-described
     (folder / "policy.onnx").write_bytes(b"other weights")
