@@ -24,6 +24,7 @@ from warehouse_mj_train.settings import rsl_rl_config
         ("near_miss_tracked_student", "step", 0.0),
         ("near_miss_student_rated", "step", 0.0),
         ("near_miss_student_rated_plain", "step", 0.0),
+        ("near_miss_student_rated_anchored", "step", 0.0),
         ("binary_student_rated", "off", 0.0),
     ],
 )
@@ -87,6 +88,18 @@ def test_the_rated_students_differ_from_near_miss_student_in_the_drive_alone():
     assert {k: v for k, v in rated["env"].items() if k not in ("randomization", "observation")} == {
         k: v for k, v in student["env"].items() if k not in ("randomization", "observation")
     }
+
+
+def test_the_anchored_student_differs_from_near_miss_student_rated_in_the_anchor_alone():
+    rated, anchored = (
+        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text())
+        for n in ("near_miss_student_rated", "near_miss_student_rated_anchored")
+    )
+    assert set(rated) == set(anchored)
+    for key in set(rated) - {"description", "distill"}:
+        assert rated[key] == anchored[key], key
+    assert "anchor_learning_rate" not in rated["distill"] and anchored["distill"]["anchor_learning_rate"] > 0
+    assert {k: v for k, v in anchored["distill"].items() if k != "anchor_learning_rate"} == rated["distill"]
 
 
 def test_the_operator_presets_differ_from_near_miss_only_in_the_near_miss_preset():
