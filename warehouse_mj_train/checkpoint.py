@@ -362,8 +362,16 @@ class TorchPolicy:
     ``warehouse_mj.policies.load_policy`` opens ``.pt`` files through it without importing this package.
     """
 
-    def __init__(self, path: str | Path, num_envs: int) -> None:
+    def __init__(self, path: str | Path, num_envs: int, threads: int = 1) -> None:
+        """``threads``: torch's intra-op threads for this process, one by default as the ONNX policy's.
+
+        Evaluation runs one policy per worker process beside one-thread MuJoCo batches; torch's
+        default (a thread per core in every worker) oversubscribed two cores so that a ``.pt``
+        policy evaluated about 6 times slower than its ONNX export (200 tuning episodes: 170 s
+        against 25 s).
+        """
         path = Path(path)
+        torch.set_num_threads(threads)
         self.actor, self.meta = load_actor(path)
         self.name = path.stem
         self.num_envs = int(num_envs)

@@ -108,6 +108,19 @@ def test_round_trip_gives_the_models_actions(trained):
     assert np.ptp(actions[:, 0]) > 0.1  # the test actor is not constant
 
 
+def test_a_torch_policy_runs_on_one_torch_thread_as_the_onnx_policy_does(trained):
+    """Evaluation runs a policy per worker process: torch's thread per core in each oversubscribed the cores."""
+    threads = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        TorchPolicy(trained["path"], 4)
+        assert torch.get_num_threads() == 1
+        TorchPolicy(trained["path"], 4, threads=2)
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(threads)
+
+
 def test_onnx_export_matches_torch(trained):
     graph = OnnxGraph(trained["onnx"])
     torch_policy = TorchPolicy(trained["path"], 16)
