@@ -26,6 +26,7 @@ from warehouse_mj_train.settings import rsl_rl_config
         ("near_miss_student_rated_plain", "step", 0.0),
         ("near_miss_student_rated_anchored", "step", 0.0),
         ("binary_student_rated", "off", 0.0),
+        ("binary_student_rated_anchored", "off", 0.0),
     ],
 )
 def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
@@ -51,7 +52,12 @@ def test_the_presets_differ_only_in_the_near_miss_term():
 
 
 @pytest.mark.parametrize(
-    "pair", [("near_miss_student", "binary_student"), ("near_miss_student_rated", "binary_student_rated")]
+    "pair",
+    [
+        ("near_miss_student", "binary_student"),
+        ("near_miss_student_rated", "binary_student_rated"),
+        ("near_miss_student_rated_anchored", "binary_student_rated_anchored"),
+    ],
 )
 def test_the_student_ablation_differs_only_in_the_near_miss_term(pair):
     near_miss, binary = (yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in pair)
