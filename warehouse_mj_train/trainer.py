@@ -265,17 +265,12 @@ class Trainer:
         import json
 
         from warehouse_mj.fileio import write_text_atomic
-        from warehouse_mj_train.checkpoint import read_checkpoint
         from warehouse_mj_train.distill import LOG_FILE, STUDENT_FILE, distill, logged_minutes, set_action_std
 
         path = self.run_dir / STUDENT_FILE
         actor = self.alg.actor
         if path.is_file():
-            loaded, _ = read_checkpoint(path)
-            try:
-                actor.load_state_dict(loaded["actor_state_dict"], strict=True)
-            except (RuntimeError, KeyError) as exc:
-                raise UserError(f"{path}: does not fit this run's actor: {one_line(exc)}") from None
+            self._load_student(actor)
             set_action_std(actor, self.distill_cfg.finetune_std)  # this run's exploration, not the file's
             return logged_minutes(self.run_dir / LOG_FILE)
         rounds = distill(self.env.env, actor, self.distill_cfg, self.settings["seed"], on_round)
@@ -289,19 +284,28 @@ class Trainer:
         """The actor as the distillation stage left it: ``RUN/student.pt`` in a copy of the run's actor."""
         import copy
 
+        from warehouse_mj_train.distill import STUDENT_FILE
+
+        if not (self.run_dir / STUDENT_FILE).is_file():
+            raise UserError(
+                f"{self.run_dir / STUDENT_FILE}: distill.anchor_learning_rate needs the run's distilled student, "
+                "and it is gone"
+            )
+        student = copy.deepcopy(self.alg.actor)
+        self._load_student(student)
+        return student
+
+    def _load_student(self, actor: torch.nn.Module) -> None:
+        """``RUN/student.pt``'s actor weights into ``actor``; a one-line UserError if they do not fit."""
         from warehouse_mj_train.checkpoint import read_checkpoint
         from warehouse_mj_train.distill import STUDENT_FILE
 
         path = self.run_dir / STUDENT_FILE
-        if not path.is_file():
-            raise UserError(f"{path}: distill.anchor_learning_rate needs the run's distilled student, and it is gone")
         loaded, _ = read_checkpoint(path)
-        student = copy.deepcopy(self.alg.actor)
         try:
-            student.load_state_dict(loaded["actor_state_dict"], strict=True)
+            actor.load_state_dict(loaded["actor_state_dict"], strict=True)
         except (RuntimeError, KeyError) as exc:
             raise UserError(f"{path}: does not fit this run's actor: {one_line(exc)}") from None
-        return student
 
     def save(self, index: int) -> Path:
         """Write ``model_<index>.pt`` atomically (policy metadata, critic, optimiser, lambda, episode counter)."""
