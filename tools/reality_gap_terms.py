@@ -105,13 +105,9 @@ def main() -> int:
         base = harness_of(args)
         if args.policy != "dwa" and not Path(args.policy).is_file():
             raise UserError(f"no policy file {args.policy}")
-        nominal, gap = preset_ranges("nominal"), preset_ranges("reality_gap")
         with tempfile.TemporaryDirectory() as tmp:
-            runs = [("nominal", "nominal")]
-            for group in args.groups:
-                path = Path(tmp) / f"gap_{group}.yaml"
-                path.write_text(yaml.safe_dump(group_preset(nominal, gap, GROUPS[group])))
-                runs.append((group, str(path)))
+            written = write_group_presets(Path(tmp), args.groups)
+            runs = [("nominal", "nominal"), *zip(args.groups, map(str, written), strict=True)]
             runs.append(("reality_gap", "reality_gap"))
             for group, randomization in runs:
                 harness = {**base, "randomization": randomization}
