@@ -160,6 +160,7 @@ class ScanEncoder(nn.Module):
         if length % pool_bins:
             raise ValueError(f"{length} positions after the convs do not divide into {pool_bins} pool bins")
         self.convs = nn.Sequential(*layers)
+        self.pool_bins = pool_bins
         self.pool = nn.MaxPool1d(length // pool_bins)
         self.head = nn.Sequential(nn.Linear(in_channels * pool_bins, feature_dim), resolve_nn_activation(activation))
         self.output_dim = feature_dim
@@ -176,7 +177,21 @@ class ScanEncoder(nn.Module):
 
     def forward(self, scan: torch.Tensor) -> torch.Tensor:
         """(B, history, beams) in [0, 1] -> (B, feature_dim)."""
-        return self.head(torch.flatten(self.pool(self.conv_features(scan)), start_dim=1))
+        return self.head(torch.flatten(self.sector_max(self.conv_features(scan)), start_dim=1))
+
+    def sector_max(self, features: torch.Tensor) -> torch.Tensor:
+        """(B, C, L) -> (B, C, pool_bins): the largest feature of each sector of bearing.
+
+        Two ways to one result: ``nn.MaxPool1d`` in inference and in eval mode, where it is the
+        faster (and the exported ONNX graph's MaxPool); a max over a (pool_bins, L / pool_bins)
+        view where a training model's gradients flow, whose forward and backward take 1.39 ms
+        against max-pool's 1.76 ms on a PPO mini-batch (384 x 16 x 90, 2 threads; issue 21).
+        Both pick the first of tied maxima, so values and gradients are the same to the bit
+        (tests/train/test_models.py).
+        """
+        if self.training and features.requires_grad:
+            return features.unflatten(-1, (self.pool_bins, -1)).max(dim=-1).values
+        return self.pool(features)
 
 
 class ScanModel(MLPModel):

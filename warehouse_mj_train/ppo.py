@@ -72,6 +72,7 @@ class NearMissPPO(PPO):
         **ppo_kwargs: Any,
     ) -> None:
         super().__init__(actor, critic, storage, **ppo_kwargs)
+        _step_all_tensors_at_once(self.optimizer)  # rsl-rl's, built without the choice
         if near_miss_mode not in MODES:
             raise ValueError(f"near_miss_mode must be one of {', '.join(MODES)}, got {near_miss_mode!r}")
         self.near_miss_mode = near_miss_mode
@@ -83,7 +84,9 @@ class NearMissPPO(PPO):
         self.penalty_critic: MLPModel | None = None
         if near_miss_mode == "gae":
             self.penalty_critic = _fresh_copy(critic).to(self.device)
-            self.penalty_optimizer = torch.optim.Adam(self.penalty_critic.parameters(), lr=penalty_learning_rate)
+            self.penalty_optimizer = torch.optim.Adam(
+                self.penalty_critic.parameters(), lr=penalty_learning_rate, foreach=True
+            )
             self.penalty_rewards = torch.zeros(shape, device=self.device)  # P_t plus its bootstraps
             self.penalty_values = torch.zeros(shape, device=self.device)
             self.penalty_returns = torch.zeros(shape, device=self.device)
@@ -98,9 +101,10 @@ class NearMissPPO(PPO):
         self.anchor_actor = copy.deepcopy(student).to(self.device).eval()
         for parameter in self.anchor_actor.parameters():
             parameter.requires_grad_(False)
-        self.anchor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=learning_rate)
+        self.anchor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=learning_rate, foreach=True)
         if self._anchor_optimizer_state is not None:  # a resumed run's
             self.anchor_optimizer.load_state_dict(self._anchor_optimizer_state)
+            _step_all_tensors_at_once(self.anchor_optimizer)
 
     # ----- rollout ---------------------------------------------------------------------------
     def act(self, obs: TensorDict) -> torch.Tensor:
@@ -247,6 +251,7 @@ class NearMissPPO(PPO):
     def load(self, loaded_dict: dict, load_cfg: dict | None = None, strict: bool = True) -> bool:
         """Restore ``save()``'s state: rsl-rl's, then lambda and the penalty critic."""
         load_iteration = super().load(loaded_dict, load_cfg, strict)
+        _step_all_tensors_at_once(self.optimizer)  # a checkpoint's groups carry the choice they were saved with
         state = loaded_dict.get("near_miss_state")
         if state is not None:
             if state["mode"] != self.near_miss_mode:
@@ -258,6 +263,7 @@ class NearMissPPO(PPO):
         if self.penalty_critic is not None and "penalty_critic_state_dict" in loaded_dict:
             self.penalty_critic.load_state_dict(loaded_dict["penalty_critic_state_dict"], strict=strict)
             self.penalty_optimizer.load_state_dict(loaded_dict["penalty_optimizer_state_dict"])
+            _step_all_tensors_at_once(self.penalty_optimizer)
         self._anchor_optimizer_state = loaded_dict.get("anchor_optimizer_state_dict")  # for anchor() after loading
         return load_iteration
 
@@ -272,6 +278,20 @@ class NearMissPPO(PPO):
         super().eval_mode()
         if self.penalty_critic is not None:
             self.penalty_critic.eval()
+
+
+def _step_all_tensors_at_once(optimizer: torch.optim.Optimizer) -> None:
+    """Let ``optimizer`` update all its tensors with torch's ``_foreach`` kernels.
+
+    torch picks them by itself only on accelerators; on the CPU it loops over the parameters in
+    Python: 1.05 ms a step against 0.69 ms (issue 21), 16 steps an iteration. The same arithmetic
+    per element, so the same parameters to the bit. It lives in the parameter groups, which
+    ``load_state_dict`` replaces with a checkpoint's (an older one says ``foreach: None``): set
+    again after every load.
+    """
+    optimizer.defaults["foreach"] = True
+    for group in optimizer.param_groups:
+        group["foreach"] = True
 
 
 def _fresh_copy(model: nn.Module) -> nn.Module:

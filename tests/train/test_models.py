@@ -121,6 +121,28 @@ def test_near_field_channels(beams):
     assert ScanEncoder(SCAN_STACK, beams, near_field_m=None, range_max_m=12.0).convs[0].conv.in_channels == SCAN_STACK
 
 
+def test_sector_max_in_training_is_max_pool_to_the_bit(beams):
+    """The training path's max over a view gives max-pool's values and gradients, ties included."""
+    torch.manual_seed(0)
+    encoder = ScanEncoder(SCAN_STACK, beams, range_max_m=12.0)
+    scan = torch.rand(6, SCAN_STACK, beams)
+    scan[:2] = 1.0  # nothing in range: equal features at every bearing, ties in every sector
+    scan[2, :, :40] = 0.01  # saturated near field, ties of a different kind
+    grads = []
+    for training in (True, False):
+        model = copy.deepcopy(encoder).train(training)
+        features = model.conv_features(scan)
+        pooled = model.sector_max(features)
+        assert model.training == training
+        pooled.backward(torch.linspace(-1.0, 1.0, pooled.numel()).reshape(pooled.shape))
+        grads.append((pooled.detach(), [p.grad for p in model.parameters() if p.grad is not None]))
+    (train_out, train_grads), (pool_out, pool_grads) = grads
+    assert torch.equal(train_out, pool_out)
+    assert len(train_grads) == len(pool_grads) == 4  # the two convs' weights and biases
+    assert all(torch.equal(a, b) for a, b in zip(train_grads, pool_grads, strict=True))
+    assert torch.equal(encoder.eval()(scan), encoder.train()(scan))
+
+
 def test_gradients_reach_every_parameter(beams):
     obs = make_obs(8, beams)
     actor = build(default_actor_cfg(), obs, "actor", 2)

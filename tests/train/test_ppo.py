@@ -323,6 +323,35 @@ def test_the_schedule_state_is_saved_and_restored():
         _algorithm("step").load(saved)
 
 
+def _optimizers(alg: NearMissPPO) -> list[torch.optim.Optimizer]:
+    return [alg.optimizer] + ([alg.penalty_optimizer] if alg.penalty_critic is not None else [])
+
+
+def test_the_optimisers_step_all_tensors_at_once_and_land_where_the_loop_lands():
+    """foreach Adam (issue 21: cheaper on the CPU) moves every parameter as the per-tensor loop does, to the bit."""
+    fast, loop = _episodes_algorithm("gae", 0.3), _episodes_algorithm("gae", 0.3)
+    for alg, foreach in ((fast, True), (loop, False)):
+        assert all(g["foreach"] is True for o in _optimizers(alg) for g in o.param_groups)
+        for optimizer in _optimizers(alg):
+            for group in optimizer.param_groups:
+                group["foreach"] = foreach
+        torch.manual_seed(1)  # the same sampled actions and mini-batches for both
+        r = _episodes_rollout(alg)
+        with torch.inference_mode():
+            alg.compute_returns(r["last_obs"])
+        alg.update()
+    for model in ("actor", "critic", "penalty_critic"):
+        fast_state, loop_state = getattr(fast, model).state_dict(), getattr(loop, model).state_dict()
+        assert all(torch.equal(fast_state[k], loop_state[k]) for k in fast_state), model
+    untrained = _episodes_algorithm("gae", 0.3).actor.state_dict()
+    assert not all(torch.equal(fast.actor.state_dict()[k], untrained[k]) for k in untrained)  # the update moved it
+    # a checkpoint whose groups were saved with torch's default (None) still steps at once after loading
+    saved = loop.save()
+    other = _episodes_algorithm("gae", 0.3)
+    other.load(saved)
+    assert all(g["foreach"] is True for o in _optimizers(other) for g in o.param_groups)
+
+
 @pytest.mark.parametrize(("desired_kl", "moves"), [(1e-9, "down"), (10.0, "up")])
 def test_the_adaptive_learning_rate_follows_desired_kl(desired_kl, moves):
     """rsl-rl adapts the step size to the KL only while ``schedule == "adaptive"``: the lambda schedule
