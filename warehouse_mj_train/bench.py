@@ -55,6 +55,7 @@ def run_train_bench(
     from warehouse_mj_train.trainer import Trainer
 
     settings = load_training_preset(preset, envs=envs)
+    settings.pop("curriculum", None)  # a curriculum preset is timed at its last stage, the run's own density
     if settings.get("algorithm", "ppo") != "ppo":
         raise UserError(
             f"bench --train times the PPO trainer's iterations; {preset} is a {settings['algorithm']} preset "

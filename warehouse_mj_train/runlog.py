@@ -177,6 +177,9 @@ class RunLogger:
             "perf/env_steps_per_s": rate,
             **{f"loss/{k}": v for k, v in stats.losses.items()},
         }
+        stage = getattr(stats, "curriculum_stage", None)
+        if stage is not None:
+            figures["curriculum/stage"] = stage  # the density curriculum's (warehouse_mj_train.curriculum)
         minutes = self._minutes_before + (time.perf_counter() - self._start) / 60.0
         self.write(step, figures, minutes, self._steps_before + self._steps)
         return rate

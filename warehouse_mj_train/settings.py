@@ -14,6 +14,8 @@ A preset (``training/presets/<name>.yaml``, or a user's copy) holds everything a
   environment then computes that group. The actor never reads it: a deployed policy has no such input;
 - ``distill``: optional, a teacher-student stage before PPO (``warehouse_mj_train.distill``): the
   actor first imitates a planner that reads ground truth (DAgger), then PPO fine-tunes it;
+- ``curriculum``: optional, a success-gated density curriculum (``warehouse_mj_train.curriculum``):
+  PPO starts at a lower density and moves up to ``env.density`` as it succeeds;
 - ``algorithm``: optional, ``ppo``. A preset with ``algorithm: ddpg`` is the DDPG baseline's, with
   settings of its own (``warehouse_mj_train.off_policy_settings``); both share ``check_env``,
   ``fill_range_max``, ``env_config`` and ``fingerprint`` from here.
@@ -51,6 +53,7 @@ TOP_LEVEL_KEYS = (
     "critic",
     "obs_groups",
     "distill",
+    "curriculum",
 )
 # The groups a deployed policy reads, and the ground truth a critic may read besides
 POLICY_GROUPS = ("scan", "proprio")
@@ -91,7 +94,7 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
     if not isinstance(settings, Mapping):
         raise UserError(f"{source}: expected a mapping of training settings, got {type(settings).__name__}")
     refuse_unknown_keys(settings, TOP_LEVEL_KEYS, "training", source)
-    optional = ("algorithm", "preset", "description", "seed", "obs_groups", "distill")
+    optional = ("algorithm", "preset", "description", "seed", "obs_groups", "distill", "curriculum")
     missing = [k for k in TOP_LEVEL_KEYS if k not in settings and k not in optional]
     if settings.get("algorithm", "ppo") != "ppo":
         raise UserError(f"{source}: these are PPO settings; algorithm must be ppo, got {settings['algorithm']!r}")
@@ -134,6 +137,10 @@ def validate(settings: Mapping[str, Any], source: str) -> dict[str, Any]:
         from warehouse_mj_train.distill import DistillConfig
 
         DistillConfig.from_dict(out["distill"], source)
+    if "curriculum" in out:
+        from warehouse_mj_train.curriculum import DensityCurriculum
+
+        DensityCurriculum.from_dict(out["curriculum"], out["env"], source)
     for key in ("actor", "critic"):
         if "class_name" not in out[key]:
             raise UserError(f"{source}: {key} needs a class_name (e.g. warehouse_mj_train.models:ScanModel)")

@@ -28,6 +28,7 @@ checkpoint: the files on disk are always whole.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import math
 import re
@@ -43,6 +44,7 @@ import torch
 
 from warehouse_mj.errors import UserError, one_line
 from warehouse_mj_train import settings as run_settings
+from warehouse_mj_train.curriculum import CurriculumGate, DensityCurriculum
 from warehouse_mj_train.runlog import ROLLING_WINDOW, SETTINGS_FILE, prepare_run_dir, rolling_figures
 from warehouse_mj_train.vecenv import OBS_GROUPS
 
@@ -72,6 +74,7 @@ class IterationStats:
     mean_penalty: float
     learning_rate: float  # PPO's step size after the update (constant unless ppo.schedule is adaptive)
     losses: dict[str, float] = field(default_factory=dict)
+    curriculum_stage: int | None = None  # the density curriculum's stage this iteration trained at
 
     @property
     def wall_s(self) -> float:
@@ -99,10 +102,7 @@ class Trainer:
         self._prepare_run_dir(resume)
         torch.set_num_threads(settings["torch_threads"])
         torch.manual_seed(settings["seed"])
-        from warehouse_mj.env.batched import WarehouseNavBatch
-        from warehouse_mj.env.parallel import ParallelNavBatch
         from warehouse_mj_train.ppo import NearMissPPO
-        from warehouse_mj_train.vecenv import NavVecEnv
 
         self.start_iteration = 0
         self.episodes_started = 0
@@ -113,19 +113,13 @@ class Trainer:
             loaded, _ = read_checkpoint(found[1])
             self.start_iteration = int(loaded["iter"]) + 1
             self.episodes_started = int(loaded.get("trainer_state", {}).get("episodes_started", 0))
-        config = run_settings.env_config(settings)
-        num_envs = settings["envs"]
-        # one process by default: on two cores worker processes gain nothing (bench --train
-        # --processes); a resumed run continues the episode sequence instead of replaying its first episodes
-        first = self.episodes_started
-        if processes > 1:
-            batch = ParallelNavBatch(config, num_envs, workers=processes, first_auto_episode=first + num_envs)
-        else:
-            batch = WarehouseNavBatch(config, num_envs, first_auto_episode=first + num_envs)
-        batch.warm_route_planners()  # the first rollouts' resets would compute them one by one
-        batch.reset(np.arange(first, first + num_envs))
-        self.episodes_started = first + num_envs
-        self.env = NavVecEnv(batch, reset=False)
+        self.processes = processes
+        self.curriculum: CurriculumGate | None = None
+        if "curriculum" in settings:
+            stage = int(loaded.get("trainer_state", {}).get("curriculum_stage", 0)) if loaded is not None else 0
+            curriculum = DensityCurriculum.from_dict(settings["curriculum"], settings["env"], "curriculum")
+            self.curriculum = CurriculumGate(curriculum, stage)
+        self.env = self._start_batch()
         self.train_cfg = run_settings.rsl_rl_config(settings)
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints both networks
             self.alg: NearMissPPO = NearMissPPO.construct_algorithm(
@@ -142,6 +136,42 @@ class Trainer:
             from warehouse_mj_train.distill import DistillConfig
 
             self.distill_cfg = DistillConfig.from_dict(settings["distill"], "distill")
+
+    def _start_batch(self):
+        """The environments at the run's density (the curriculum stage's, with one), their episodes started.
+
+        One process by default: on two cores worker processes gain nothing (bench --train
+        --processes). The episodes continue the run's sequence (a resumed run, a new stage)
+        instead of replaying its first ones.
+        """
+        from warehouse_mj.env.batched import WarehouseNavBatch
+        from warehouse_mj.env.parallel import ParallelNavBatch
+        from warehouse_mj_train.vecenv import NavVecEnv
+
+        config = run_settings.env_config(self.settings)
+        if self.curriculum is not None:
+            config = dataclasses.replace(config, density=self.curriculum.density)
+        num_envs = self.settings["envs"]
+        first = self.episodes_started
+        if self.processes > 1:
+            batch = ParallelNavBatch(config, num_envs, workers=self.processes, first_auto_episode=first + num_envs)
+        else:
+            batch = WarehouseNavBatch(config, num_envs, first_auto_episode=first + num_envs)
+        try:
+            batch.warm_route_planners()  # the first rollouts' resets would compute them one by one
+            batch.reset(np.arange(first, first + num_envs))
+        except BaseException:
+            batch.close()
+            raise
+        self.episodes_started = first + num_envs
+        return NavVecEnv(batch, reset=False)
+
+    def _next_stage(self) -> None:
+        """Move the curriculum on: a new batch at the next density; the old one's episodes under way are dropped."""
+        self.curriculum.advance()
+        self.env.close()
+        self.env = self._start_batch()
+        self.recent.clear()  # the rolling figures describe the density trained now
 
     # ----- the run folder --------------------------------------------------------------------
     def _prepare_run_dir(self, resume: bool) -> None:
@@ -189,6 +219,11 @@ class Trainer:
         def share(name: str) -> float:
             return outcomes.count(name) / count if count else math.nan
 
+        stage = None
+        if self.curriculum is not None:
+            stage = self.curriculum.stage
+            if self.curriculum.record(finished):
+                self._next_stage()  # the next iteration trains at the next density
         return IterationStats(
             iteration=index,
             env_steps=steps * env.num_envs,
@@ -204,6 +239,7 @@ class Trainer:
             mean_penalty=float(losses.pop("near_miss_penalty")),
             learning_rate=float(alg.learning_rate),
             losses=losses,
+            curriculum_stage=stage,
         )
 
     def rolling(self) -> dict[str, float]:
@@ -322,6 +358,8 @@ class Trainer:
             # the actor and critic weights are written by save_policy_checkpoint itself, with the metadata
             del state["actor_state_dict"], state["critic_state_dict"]
             state["trainer_state"] = {"episodes_started": int(self.episodes_started)}
+            if self.curriculum is not None:
+                state["trainer_state"]["curriculum_stage"] = self.curriculum.stage
         obs = self.env.get_observations()
         shapes = {group: list(obs[group].shape[1:]) for group in OBS_GROUPS}
         try:

@@ -27,6 +27,7 @@ from warehouse_mj_train.settings import rsl_rl_config
         ("near_miss_student_rated_anchored", "step", 0.0),
         ("binary_student_rated", "off", 0.0),
         ("binary_student_rated_anchored", "off", 0.0),
+        ("near_miss_curriculum", "step", 0.0),
     ],
 )
 def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
