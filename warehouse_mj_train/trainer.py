@@ -19,7 +19,10 @@ inference mode, compute returns, update. Around it:
   as ``RUN/student.pt`` (a policy checkpoint like any other) with the rounds' figures in
   ``RUN/distill.json``, and PPO fine-tunes it, the critic alone for the first
   ``critic_warmup_iterations``. A run killed during the stage starts it again; one killed
-  after it loads ``student.pt`` rather than distil twice.
+  after it loads ``student.pt`` rather than distil twice;
+- with a ``curriculum`` block, a success-gated density curriculum
+  (``warehouse_mj_train.curriculum``): the batch starts at the first stage's density and is
+  built anew at the next one when the stage's episodes open the gate; checkpoints keep the stage.
 
 A run killed at any moment (even ``kill -9``) loses at most the iterations since its last
 checkpoint: the files on disk are always whole.
@@ -46,7 +49,7 @@ from warehouse_mj.errors import UserError, one_line
 from warehouse_mj_train import settings as run_settings
 from warehouse_mj_train.curriculum import CurriculumGate, DensityCurriculum
 from warehouse_mj_train.runlog import ROLLING_WINDOW, SETTINGS_FILE, prepare_run_dir, rolling_figures
-from warehouse_mj_train.vecenv import OBS_GROUPS
+from warehouse_mj_train.vecenv import OBS_GROUPS, NavVecEnv
 
 __all__ = ["ONNX_FILE", "SETTINGS_FILE", "IterationStats", "Trainer", "latest_checkpoint"]
 
@@ -137,7 +140,7 @@ class Trainer:
 
             self.distill_cfg = DistillConfig.from_dict(settings["distill"], "distill")
 
-    def _start_batch(self):
+    def _start_batch(self) -> NavVecEnv:
         """The environments at the run's density (the curriculum stage's, with one), their episodes started.
 
         One process by default: on two cores worker processes gain nothing (bench --train
@@ -146,7 +149,6 @@ class Trainer:
         """
         from warehouse_mj.env.batched import WarehouseNavBatch
         from warehouse_mj.env.parallel import ParallelNavBatch
-        from warehouse_mj_train.vecenv import NavVecEnv
 
         config = run_settings.env_config(self.settings)
         if self.curriculum is not None:
