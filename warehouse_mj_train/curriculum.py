@@ -59,7 +59,9 @@ class DensityCurriculum:
         ranks = [DENSITY_NAMES.index(d) for d in densities]
         if any(b <= a for a, b in itertools.pairwise(ranks)):
             raise UserError(f"{source}: curriculum.densities must rise from stage to stage, got {densities!r}")
-        final = env.get("density", "medium")
+        from warehouse_mj.env.config import EnvConfig
+
+        final = env.get("density", EnvConfig.density)  # the environment's own default, not a copy of it
         if densities[-1] != final:
             raise UserError(
                 f"{source}: curriculum.densities must end at the run's env.density ({final}), got {densities[-1]!r}"
