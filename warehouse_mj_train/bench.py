@@ -9,7 +9,10 @@ the benchmark's cheap pursuit controller, so that each training iteration has a 
 measured next to it on the same machine. With ``processes`` > 1 the trainer steps its
 environments in that many worker processes (``train --processes``) and the reference is a
 ``ParallelNavBatch`` of as many workers, so each ratio compares like with like; running it for 1,
-2, 4, ... processes gives the scaling. Reported, medians over the timed iterations:
+2, 4, ... processes gives the scaling. With ``checkpoint`` (``--train-checkpoint``) the trainer
+starts from a trained policy of the preset's networks, whose long episodes and few resets are the
+workload of most of a run's iterations; without, from fresh weights, a run's first iterations.
+Reported, medians over the timed iterations:
 
 - ``env_alone_steps_per_s``: the environment by itself, in the training configuration;
 - ``env_alone_random_steps_per_s``: the same batch driven by uniformly random commands, the
@@ -42,9 +45,16 @@ from warehouse_mj.errors import UserError
 
 
 def run_train_bench(
-    preset: str = "near_miss", envs: int = 64, iterations: int = 6, processes: int = 1
+    preset: str = "near_miss",
+    envs: int = 64,
+    iterations: int = 6,
+    processes: int = 1,
+    checkpoint: str | Path | None = None,
 ) -> dict[str, Any]:
-    """The benchmark's JSON document (see the module docstring)."""
+    """The benchmark's JSON document (see the module docstring).
+
+    ``checkpoint`` starts the trainer from a trained policy of the preset's networks.
+    """
     import numpy as np
 
     from warehouse_mj.bench import time_env_steps
@@ -61,6 +71,8 @@ def run_train_bench(
             f"bench --train times the PPO trainer's iterations; {preset} is a {settings['algorithm']} preset "
             "(its progress.jsonl logs env-steps/s and gradient-steps/s)"
         )
+    if checkpoint is not None and not Path(checkpoint).is_file():  # before minutes of set-up, not after
+        raise UserError(f"no checkpoint at {checkpoint}")
     if processes > envs:
         raise UserError(f"--processes {processes} is more than the {envs} environments")
     config = run_settings.env_config(settings)
@@ -69,6 +81,8 @@ def run_train_bench(
     with tempfile.TemporaryDirectory(prefix="warehouse-mj-bench-train-") as folder:
         trainer = Trainer(settings, Path(folder), processes=processes)
         try:
+            if checkpoint is not None:
+                trainer.load_weights(checkpoint)
             trainer.alg.train_mode()
             trainer.iteration(0)  # warm-up
             steps_per_round = settings["rollout_steps"]
@@ -113,6 +127,7 @@ def run_train_bench(
             "preset": settings["preset"],
             "envs": envs,
             "processes": processes,
+            "checkpoint": None if checkpoint is None else str(checkpoint),
             "env_steps_per_iteration": steps,
             "rollout_steps": settings["rollout_steps"],
             "iterations": iterations,

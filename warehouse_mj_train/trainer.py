@@ -129,16 +129,31 @@ class Trainer:
                 self.env.get_observations(), self.env, self.train_cfg, "cpu"
             )
         if loaded is not None:
-            try:
-                self.alg.load(loaded, None, strict=True)
-            except (RuntimeError, ValueError, KeyError) as exc:
-                raise UserError(f"{self.run_dir}: cannot resume from its checkpoint: {one_line(exc)}") from None
+            self._load_state(loaded, f"{self.run_dir}: cannot resume from its checkpoint")
         self.recent: deque[dict] = deque(maxlen=ROLLING_WINDOW)  # finished episodes, for the progress figures
         self.distill_cfg = None
         if "distill" in settings:
             from warehouse_mj_train.distill import DistillConfig
 
             self.distill_cfg = DistillConfig.from_dict(settings["distill"], "distill")
+
+    def _load_state(self, loaded: dict[str, Any], failure: str) -> None:
+        """Restore a checkpoint dict's networks and optimisers; UserError ``failure: why`` if they do not fit."""
+        try:
+            self.alg.load(loaded, None, strict=True)
+        except (RuntimeError, ValueError, KeyError) as exc:
+            raise UserError(f"{failure}: {one_line(exc)}") from None
+
+    def load_weights(self, path: str | Path) -> None:
+        """Continue from another run's checkpoint: its networks, optimisers and lambda, not its iteration.
+
+        What ``bench --train --train-checkpoint`` times: a trained policy's workload (long
+        episodes, few resets) rather than a fresh run's first iterations.
+        """
+        from warehouse_mj_train.checkpoint import read_checkpoint
+
+        loaded, _ = read_checkpoint(path)
+        self._load_state(loaded, f"{path} does not fit the {self.settings['preset']} preset's networks")
 
     def _start_batch(self) -> NavVecEnv:
         """The environments at the run's density (the curriculum stage's, with one), their episodes started.

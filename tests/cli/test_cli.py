@@ -163,6 +163,19 @@ def test_an_output_path_under_a_file_is_one_line_and_exit_2(tmp_path, capsys, ar
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["bench", "--train-checkpoint", "{tmp}/model.pt"], "--train-checkpoint is a --train option"),
+        (["bench", "--train", "--train-checkpoint", "{tmp}/missing.pt"], "no checkpoint at"),
+    ],
+    ids=["without-train", "missing"],
+)
+def test_a_bench_checkpoint_it_cannot_use_is_one_line(tmp_path, capsys, argv, message):
+    code, err = _exit_code_and_stderr([a.format(tmp=tmp_path) for a in argv], capsys)
+    assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+
+
 def test_an_output_file_that_is_a_folder_is_refused(tmp_path, capsys):
     folder = tmp_path / "v.mp4"
     folder.mkdir()

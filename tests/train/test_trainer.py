@@ -77,6 +77,38 @@ def test_resume_restores_weights_optimiser_lambda_and_the_episode_counter(tmp_pa
         fresh.close()
 
 
+def test_load_weights_starts_from_another_run_s_policy_at_iteration_zero(tmp_path):
+    """bench --train --train-checkpoint: another run's networks and optimiser, this run's own counters."""
+    from warehouse_mj.errors import UserError
+
+    settings = _settings("step")
+    trained = Trainer(settings, tmp_path / "trained")
+    try:
+        trained.train(1, checkpoint_every=1, export=False)
+    finally:
+        trained.close()
+    other = Trainer(settings, tmp_path / "other")
+    try:
+        other.load_weights(tmp_path / "trained" / "model_0.pt")
+        assert other.start_iteration == 0
+        _assert_same_tensors(trained.alg.actor.state_dict(), other.alg.actor.state_dict())
+        _assert_same_tensors(trained.alg.critic.state_dict(), other.alg.critic.state_dict())
+        _assert_same_optimiser(trained.alg.optimizer, other.alg.optimizer)
+        with pytest.raises(UserError, match="no checkpoint at"):
+            other.load_weights(tmp_path / "missing.pt")
+    finally:
+        other.close()
+    wider = _settings("step")
+    wider["actor"]["encoder_channels"] = [8, 32]
+    mismatched = Trainer(run_settings.validate(wider, "test settings"), tmp_path / "wider")
+    try:
+        with pytest.raises(UserError, match="does not fit the near_miss preset's networks") as raised:
+            mismatched.load_weights(tmp_path / "trained" / "model_0.pt")
+        assert "\n" not in str(raised.value)
+    finally:
+        mismatched.close()
+
+
 def test_the_rollout_infers_on_one_torch_thread_and_the_update_on_the_preset_s(tmp_path, monkeypatch):
     """Issue 21: a second inference thread only spun against MuJoCo's; the update keeps its threads."""
     from warehouse_mj_train import trainer as trainer_module

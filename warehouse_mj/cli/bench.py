@@ -9,6 +9,7 @@ import os
 from warehouse_mj.cli.argtypes import non_negative_int, output_file, positive_int
 from warehouse_mj.cli.layout import add_layout_option
 from warehouse_mj.densities import DENSITY_NAMES
+from warehouse_mj.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -47,6 +48,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=6,
         help="with --train: timed iterations after one warm-up (default: 6)",
     )
+    parser.add_argument(
+        "--train-checkpoint",
+        metavar="CHECKPOINT",
+        help=(
+            "with --train: start from this checkpoint of --train-preset's networks (a trained policy's "
+            "workload: longer episodes, fewer resets) instead of fresh weights (a run's first iterations)"
+        ),
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,7 +63,9 @@ def run(args: argparse.Namespace) -> int:
     from warehouse_mj.fileio import write_text_atomic
 
     if args.train:
-        result = _train_benchmark()(args.train_preset, args.envs, args.iterations, processes=args.processes)
+        result = _train_benchmark()(
+            args.train_preset, args.envs, args.iterations, processes=args.processes, checkpoint=args.train_checkpoint
+        )
     else:
         result = _env_benchmark(args)
     result["settings"]["cpus"] = os.cpu_count()
@@ -75,6 +86,8 @@ def _env_benchmark(args: argparse.Namespace) -> dict:
     )
     config.validate("bench")
     counts = tuple(sorted({1, min(16, args.envs), args.envs}))
+    if args.train_checkpoint is not None:
+        raise UserError("--train-checkpoint is a --train option: the environment benchmark has no policy")
     return run_bench(config, counts, args.steps, reference_envs=args.envs, processes=args.processes)
 
 
@@ -86,8 +99,6 @@ BENCHMARK_GROUP = "warehouse_mj.benchmarks"
 def _train_benchmark():
     """The registered ``train`` benchmark function; one-line UserError when the training side is absent."""
     from importlib.metadata import entry_points
-
-    from warehouse_mj.errors import UserError
 
     found = [ep for ep in entry_points(group=BENCHMARK_GROUP) if ep.name == "train"]
     if not found:
