@@ -354,14 +354,14 @@ class OffPolicyTrainer:
     def _restore(self, state: dict[str, Any]) -> None:
         """Weights, optimiser states, counters and replay buffer of a checkpoint (``state``, already checked)."""
         assert self.checkpoint is not None
-        try:
-            self.model.set_parameters(str(self.run_dir / state["model"]), exact_match=True, device="cpu")
+        try:  # the zip read once: its state dicts for set_parameters, its other tensors below
+            _, params, tensors = load_from_zip_file(self.run_dir / state["model"], device="cpu", load_data=False)
+            self.model.set_parameters(params, exact_match=True, device="cpu")
         except Exception as exc:  # a corrupt zip, other networks: every way is "cannot resume"
             raise UserError(f"{self.run_dir}: cannot resume from {state['model']}: {one_line(exc)}") from None
         self.model.num_timesteps = int(state["env_steps"])
         self.model._n_updates = int(state["gradient_steps"])
         self.model._episode_num = int(state.get("episode_num", 0))
-        _, _, tensors = load_from_zip_file(self.run_dir / state["model"], device="cpu", load_data=False)
         for name, tensor in (tensors or {}).items():  # SAC's log_ent_coef: set_parameters loads state dicts only
             if tensor is not None:
                 recursive_setattr(self.model, f"{name}.data", tensor.data)
