@@ -10,6 +10,20 @@ from warehouse_mj_train.presets import PRESETS_DIR, TRAINING, load_training_pres
 from warehouse_mj_train.settings import rsl_rl_config
 
 
+def _raw(*names: str) -> list[dict]:
+    """The presets' YAML as written, before the loader fills anything in."""
+    return [yaml.safe_load((PRESETS_DIR / f"{name}.yaml").read_text()) for name in names]
+
+
+def _assert_same_but(presets: list[dict], differing: set[str]) -> None:
+    """The presets hold the same top-level keys and agree on all but ``differing``."""
+    first, *others = presets
+    for other in others:
+        assert set(other) == set(first)
+        for key in set(first) - differing:
+            assert other[key] == first[key], key
+
+
 @pytest.mark.parametrize(
     "name, mode, reward_weight",
     [
@@ -44,9 +58,7 @@ def test_every_shipped_preset_loads_as_documented(name, mode, reward_weight):
 
 
 def test_the_presets_differ_only_in_the_near_miss_term():
-    near_miss, binary, gae = (
-        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in ("near_miss", "binary", "near_miss_gae")
-    )
+    near_miss, binary, gae = _raw("near_miss", "binary", "near_miss_gae")
     for key in ("env", "envs", "rollout_steps", "iterations", "ppo", "actor", "critic"):
         assert near_miss[key] == binary[key] == gae[key], key
     assert {**gae["near_miss_advantage"], "mode": "step"} == near_miss["near_miss_advantage"]
@@ -61,32 +73,20 @@ def test_the_presets_differ_only_in_the_near_miss_term():
     ],
 )
 def test_the_student_ablation_differs_only_in_the_near_miss_term(pair):
-    near_miss, binary = (yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text()) for n in pair)
-    assert set(near_miss) == set(binary)
-    for key in set(near_miss) - {"description", "near_miss_advantage"}:
-        assert near_miss[key] == binary[key], key
+    near_miss, binary = _raw(*pair)
+    _assert_same_but([near_miss, binary], {"description", "near_miss_advantage"})
     assert binary["near_miss_advantage"]["lambda_schedule"]["lambda_max"] == 0.0
 
 
 def test_the_tracked_student_differs_from_near_miss_student_only_in_its_teacher():
-    student, tracked = (
-        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text())
-        for n in ("near_miss_student", "near_miss_tracked_student")
-    )
-    assert set(student) == set(tracked)
-    for key in set(student) - {"description", "distill"}:
-        assert student[key] == tracked[key], key
+    student, tracked = _raw("near_miss_student", "near_miss_tracked_student")
+    _assert_same_but([student, tracked], {"description", "distill"})
     assert {**tracked["distill"], "teacher": "privileged_dwa"} == student["distill"]
 
 
 def test_the_rated_students_differ_from_near_miss_student_in_the_drive_alone():
-    student, rated, plain = (
-        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text())
-        for n in ("near_miss_student", "near_miss_student_rated", "near_miss_student_rated_plain")
-    )
-    assert set(student) == set(rated) == set(plain)
-    for key in set(student) - {"description", "env", "distill", "iterations"}:
-        assert student[key] == rated[key] == plain[key], key
+    student, rated, plain = _raw("near_miss_student", "near_miss_student_rated", "near_miss_student_rated_plain")
+    _assert_same_but([student, rated, plain], {"description", "env", "distill", "iterations"})
     assert rated["env"]["randomization"] == plain["env"]["randomization"] == "rated"
     assert rated["env"]["observation"] == {**student["env"]["observation"], "drive_history_steps": 5}
     assert plain["env"]["observation"] == student["env"]["observation"]  # the control: no drive history
@@ -98,25 +98,18 @@ def test_the_rated_students_differ_from_near_miss_student_in_the_drive_alone():
 
 
 def test_the_anchored_student_differs_from_near_miss_student_rated_in_the_anchor_alone():
-    rated, anchored = (
-        yaml.safe_load((PRESETS_DIR / f"{n}.yaml").read_text())
-        for n in ("near_miss_student_rated", "near_miss_student_rated_anchored")
-    )
-    assert set(rated) == set(anchored)
-    for key in set(rated) - {"description", "distill"}:
-        assert rated[key] == anchored[key], key
+    rated, anchored = _raw("near_miss_student_rated", "near_miss_student_rated_anchored")
+    _assert_same_but([rated, anchored], {"description", "distill"})
     assert "anchor_learning_rate" not in rated["distill"] and anchored["distill"]["anchor_learning_rate"] > 0
     assert {k: v for k, v in anchored["distill"].items() if k != "anchor_learning_rate"} == rated["distill"]
 
 
 def test_the_operator_presets_differ_from_near_miss_only_in_the_near_miss_preset():
-    near_miss = yaml.safe_load((PRESETS_DIR / "near_miss.yaml").read_text())
+    (near_miss,) = _raw("near_miss")
     for shift in ("day_shift", "night_shift"):
-        preset = yaml.safe_load((PRESETS_DIR / f"near_miss_{shift}.yaml").read_text())
+        (preset,) = _raw(f"near_miss_{shift}")
         assert preset["env"] == {**near_miss["env"], "near_miss": shift}
-        assert {k: v for k, v in preset.items() if k not in ("env", "description")} == {
-            k: v for k, v in near_miss.items() if k not in ("env", "description")
-        }
+        _assert_same_but([near_miss, preset], {"env", "description"})
         assert load_training_preset(f"near_miss_{shift}")["env"]["near_miss"] == shift
 
 
@@ -128,7 +121,7 @@ def test_overrides_and_yaml_s_bare_off(tmp_path):
     (tmp_path / "bare.yaml").write_text(text)
     with pytest.raises(UserError, match='write "off" in quotes'):
         load_training_preset(str(tmp_path / "bare.yaml"))
-    contradicting = yaml.safe_load((PRESETS_DIR / "near_miss.yaml").read_text())
+    (contradicting,) = _raw("near_miss")
     contradicting["actor"]["range_max_m"] = 10.0
     (tmp_path / "range.yaml").write_text(yaml.safe_dump(contradicting))
     with pytest.raises(UserError, match="range_max_m"):
@@ -158,7 +151,7 @@ def test_the_people_behaviour_is_always_in_the_settings_and_the_fingerprint():
 )
 def test_a_step_size_rsl_rl_would_misread_is_refused(tmp_path, change, message):
     """rsl-rl adapts the step only for schedule == "adaptive": a typo would silently train at a fixed rate."""
-    preset = yaml.safe_load((PRESETS_DIR / "near_miss.yaml").read_text())
+    (preset,) = _raw("near_miss")
     preset["ppo"].update(change)
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(preset))
     with pytest.raises(UserError, match=message):
