@@ -10,7 +10,10 @@ exported ONNX policy (``.onnx``, run by ``warehouse_mj.deploy`` as on the robot)
 checkpoint (``.pt``). This package never imports the training code: a ``.pt`` file is opened by
 whatever loader an installed package registers under the entry-point group
 ``warehouse_mj.policy_loaders`` with the name ``pt`` (``warehouse_mj_train`` registers its
-``TorchPolicy``). A loader is called as ``loader(path: Path, num_envs: int)`` and returns a
+``TorchPolicy``). Any of them prefixed ``field:`` (``field:dwa``, ``field:runs/x/policy.onnx``)
+runs inside a speed-dependent protective field sized for the robot's worst case
+(``warehouse_mj.planners.protective_field``), the safety scanner's stop an integrator adds to
+whatever navigates. A loader is called as ``loader(path: Path, num_envs: int)`` and returns a
 ``Policy``. Torch and onnxruntime are imported only for those files.
 """
 
@@ -39,11 +42,18 @@ GENERIC_POLICY_STEMS = ("policy", "best", "checkpoint")  # file stems that say n
 PRIVILEGED_PLANNERS = ("privileged_dwa",)
 # Planners that read what the robot senses, by their POLICY names.
 CLASSICAL_PLANNERS = ("dwa", "dwa_worst_case", "tracked_dwa")
+# A POLICY argument with this prefix runs the rest inside a protective field (ProtectiveField).
+FIELD_PREFIX = "field:"
+
+
+def split_field(spec: str) -> tuple[bool, str]:
+    """(whether ``spec`` asks for the protective field, the policy inside it)."""
+    return (True, spec[len(FIELD_PREFIX) :]) if spec.startswith(FIELD_PREFIX) else (False, spec)
 
 
 def reads_privileged(spec: str) -> bool:
     """Whether the POLICY argument names a planner that reads the privileged observation group."""
-    return spec in PRIVILEGED_PLANNERS
+    return split_field(spec)[1] in PRIVILEGED_PLANNERS
 
 
 def env_config_for(policy: Policy, base: EnvConfig) -> EnvConfig:
@@ -64,6 +74,9 @@ def policy_display_name(spec: str) -> str:
     ``training/policies/<name>/policy.onnx`` would all read "policy" or "best", so those take
     their folder's name (``runs/near_miss/best.onnx`` is "near_miss").
     """
+    fielded, spec = split_field(spec)
+    if fielded:
+        return f"{policy_display_name(spec)} + field"
     if spec in CLASSICAL_PLANNERS:
         return spec
     if reads_privileged(spec):
@@ -120,6 +133,14 @@ def find_policy_loader(kind: str, candidates: Iterable[EntryPoint] | None = None
 
 def load_policy(spec: str, num_envs: int, robot: RobotSpec, control_period_s: float) -> Policy:
     """The policy a POLICY argument names; one-line UserError if it names nothing usable."""
+    fielded, inner_spec = split_field(spec)
+    if fielded:
+        from warehouse_mj.planners.protective_field import ProtectiveField, ProtectiveFieldConfig
+
+        if split_field(inner_spec)[0] or not inner_spec:
+            raise UserError(f"policy {spec!r}: 'field:' takes one policy after it, e.g. field:dwa")
+        inner = load_policy(inner_spec, num_envs, robot, control_period_s)
+        return ProtectiveField(inner, robot, ProtectiveFieldConfig.worst_case(robot, control_period_s))
     if spec == "dwa":
         from warehouse_mj.planners.dwa import DWAPolicy
 

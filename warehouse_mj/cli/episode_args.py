@@ -21,7 +21,8 @@ def add_episode_arguments(parser: argparse.ArgumentParser, *, seed_required: boo
         required=True,
         help="'dwa', 'dwa_worst_case' (DWA configured for the robot's specified worst case)"
         ", 'tracked_dwa' (DWA checked against lidar-tracked people and AGVs)"
-        ", 'privileged_dwa' (reads ground truth), a training checkpoint (.pt) or an exported policy (.onnx)",
+        ", 'privileged_dwa' (reads ground truth), a training checkpoint (.pt) or an exported policy (.onnx)"
+        "; 'field:POLICY' runs any of them inside the robot's worst-case protective field",
     )
     seed_help = "evaluation seed: the same episodes as `eval --seed`" + ("" if seed_required else " (default: 0)")
     parser.add_argument("--seed", type=non_negative_int, required=seed_required, default=0, help=seed_help)

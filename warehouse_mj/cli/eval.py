@@ -21,7 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--policy",
         help="dwa, dwa_worst_case (DWA configured for the robot's specified worst case)"
         ", tracked_dwa (DWA checked against lidar-tracked people and AGVs)"
-        ", privileged_dwa (reads ground truth: an upper bound), a training checkpoint (.pt) or an ONNX policy",
+        ", privileged_dwa (reads ground truth: an upper bound), a training checkpoint (.pt) or an ONNX policy"
+        "; field:POLICY runs any of them inside the robot's worst-case protective field",
     )
     what.add_argument("--compare", nargs="+", type=Path, metavar="DIR", help="merge finished evaluation folders")
     parser.add_argument(

@@ -30,7 +30,7 @@ from warehouse_mj.evaluation.episode_set import EPISODE_SET_VERSION, EvalEpisode
 from warehouse_mj.evaluation.metrics import heading_oscillations
 from warehouse_mj.evaluation.visibility import LineOfSight, collision_visibility
 from warehouse_mj.interface import NavBatch, NavState, ObstacleTruth
-from warehouse_mj.policies import Policy, policy_display_name
+from warehouse_mj.policies import Policy, policy_display_name, split_field
 
 EPISODES_FILE = "episodes.jsonl"
 TASK_EPISODES = 50
@@ -285,28 +285,35 @@ def run_fingerprint(spec: EvalSpec) -> str:
     from warehouse_mj.randomization import RandomizationPreset
 
     digest = hashlib.sha256()
-    if spec.policy == "dwa":
+    fielded, policy_spec = split_field(spec.policy)
+    if fielded:  # the field's sizing is part of the policy that drives
+        from warehouse_mj.planners.protective_field import ProtectiveFieldConfig
+        from warehouse_mj.robot import load_robot_spec
+
+        field = ProtectiveFieldConfig.worst_case(load_robot_spec(), 1.0 / EnvConfig().control_hz)
+        digest.update(json.dumps({"field": dataclasses.asdict(field)}, sort_keys=True).encode())
+    if policy_spec == "dwa":
         from warehouse_mj.planners.dwa import DWAConfig
 
         digest.update(json.dumps(dataclasses.asdict(DWAConfig()), sort_keys=True).encode())
-    elif spec.policy == "dwa_worst_case":
+    elif policy_spec == "dwa_worst_case":
         from warehouse_mj.planners.dwa import DWAConfig
         from warehouse_mj.robot import load_robot_spec
 
         config = DWAConfig.worst_case(load_robot_spec(), 1.0 / EnvConfig().control_hz)
         digest.update(json.dumps({"worst_case": dataclasses.asdict(config)}, sort_keys=True).encode())
-    elif spec.policy in ("privileged_dwa", "tracked_dwa"):
+    elif policy_spec in ("privileged_dwa", "tracked_dwa"):
         from warehouse_mj.planners.dwa import DWAConfig
         from warehouse_mj.planners.privileged_dwa import PrivilegedDWAConfig
 
         planner = {"dwa": dataclasses.asdict(DWAConfig()), "check": dataclasses.asdict(PrivilegedDWAConfig())}
-        if spec.policy == "tracked_dwa":
+        if policy_spec == "tracked_dwa":
             from warehouse_mj.planners.scan_tracks import TrackerConfig
 
             planner["tracker"] = dataclasses.asdict(TrackerConfig())
         digest.update(json.dumps(planner, sort_keys=True).encode())
     else:
-        policy = Path(spec.policy)
+        policy = Path(policy_spec)
         for part in (policy, policy.with_name(policy.name + ".data")):  # ONNX weights may sit beside it
             if part.is_file():
                 digest.update(part.read_bytes())
