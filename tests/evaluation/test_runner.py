@@ -279,6 +279,26 @@ def test_the_fingerprint_follows_the_dwa_settings_and_the_policy_file(tmp_path, 
     assert runner.run_fingerprint(_spec(str(policy))) != one
 
 
+def test_the_fingerprint_follows_the_protective_field_and_the_policy_inside_it(tmp_path, monkeypatch):
+    import warehouse_mj.planners.protective_field as protective_field
+
+    fielded = runner.run_fingerprint(_spec("field:dwa"))
+    assert fielded != runner.run_fingerprint(_spec("dwa"))
+    assert fielded != runner.run_fingerprint(_spec("field:dwa_worst_case"))
+    policy = tmp_path / "policy.onnx"
+    policy.write_bytes(b"one")
+    one = runner.run_fingerprint(_spec(f"field:{policy}"))
+    policy.write_bytes(b"two")
+    assert runner.run_fingerprint(_spec(f"field:{policy}")) != one
+    wider = protective_field.ProtectiveFieldConfig.worst_case.__func__
+
+    def with_wide_buffer(cls, robot, control_period_s, mass_scale=1.1):
+        return dataclasses.replace(wider(cls, robot, control_period_s, mass_scale), buffer_m=0.3)
+
+    monkeypatch.setattr(protective_field.ProtectiveFieldConfig, "worst_case", classmethod(with_wide_buffer))
+    assert runner.run_fingerprint(_spec("field:dwa")) != fielded
+
+
 def _with_horizon(init, horizon_s):
     def patched(self, *args, **kwargs):
         kwargs.setdefault("sim_time_s", horizon_s)
