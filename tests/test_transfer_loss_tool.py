@@ -38,6 +38,22 @@ def test_losses_and_their_paired_difference(tmp_path):
     assert out.read_text() == result.stdout
 
 
+def test_a_pair_compares_two_policies_success_under_each_condition(tmp_path):
+    n = 40
+    keeps = ["success"] * n
+    drops = ["success"] * (n // 2) + ["collision"] * (n // 2)
+    wrapped = (_folder(tmp_path / "w_nom", keeps), _folder(tmp_path / "w_gap", keeps))
+    plain = (_folder(tmp_path / "p_nom", keeps), _folder(tmp_path / "p_gap", drops))
+    result = _run("--policy", "wrapped", *map(str, wrapped), "--policy", "plain", *map(str, plain),
+                  "--pair", "wrapped", "plain")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    row = next(line for line in result.stdout.splitlines() if line.startswith("| wrapped minus plain"))
+    assert row.startswith("| wrapped minus plain | +0.0 [+0.0, +0.0] | +50.0 [")
+    result = _run("--policy", "wrapped", *map(str, wrapped), "--policy", "plain", *map(str, plain),
+                  "--pair", "wrapped", "other")  # fmt: skip
+    assert result.returncode == 2 and "--pair names other, not given with --policy" in result.stderr
+
+
 def test_bad_input_is_one_line(tmp_path):
     a = _folder(tmp_path / "a", ["success"])
     empty = tmp_path / "empty"
