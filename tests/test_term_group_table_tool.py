@@ -33,6 +33,9 @@ def test_the_cells_come_from_the_folders_and_missing_ones_say_so(tmp_path):
     assert lines[0] == "| policy | nominal | gap_motor | gap_drive | reality_gap |"
     assert lines[2] == "| anchored | 67.1 / 31.9 / 1.0 | - | 57.2 / 42.0 / 0.8 | 48.2 / 51.8 / 0.0 |"
     assert out.read_text() == result.stdout
+    alone = _run("--policy", "anchored", str(root), "--groups")  # no group: nominal and the whole gap
+    assert alone.returncode == 0, alone.stderr
+    assert alone.stdout.splitlines()[2] == "| anchored | 67.1 / 31.9 / 1.0 | 48.2 / 51.8 / 0.0 |"
 
 
 def test_bad_input_is_one_line(tmp_path):

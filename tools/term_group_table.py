@@ -70,7 +70,9 @@ def table(policies: list[tuple[str, Path]], columns: list[str]) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policy", nargs=2, action="append", metavar=("NAME", "ROOT"), required=True)
-    parser.add_argument("--groups", nargs="+", default=list(GROUPS), help="term groups, in column order")
+    parser.add_argument(
+        "--groups", nargs="*", default=list(GROUPS), help="term groups, in column order (none: nominal and the gap)"
+    )
     parser.add_argument("--out", type=Path, help="write the table here (atomically) as well as printing it")
     args = parser.parse_args()
     try:
