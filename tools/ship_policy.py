@@ -9,6 +9,10 @@ A shipped policy is what a user evaluates, renders or deploys without training: 
   - ``checkpoint.pt`` (a DDPG run: ``checkpoint.zip``, SB3's format): the checkpoint as the run
     wrote it, byte for byte, optimiser state included, so a user can fine-tune from it;
   - ``settings.json``: the run's resolved settings, everything the run depended on;
+  - ``student.pt``, for a run that began with a distillation stage: its student before PPO, so
+    that another fine-tuning (an ablation, another lambda) can start from the same student
+    (``cp student.pt RUN/`` before ``warehouse-mj train --out RUN``). Distilling again on another
+    machine gives another student: torch rounds differently there (results/issue23);
   - ``model_card.md``: what it is, how it was trained, its observation and action contract, its
     evaluation and how to run it; ``card.json``: the same facts and the files' sha256 and sizes.
 
@@ -304,6 +308,7 @@ def ship(
     """Write ``policies_dir/name`` (see the module docstring); return it. Every bad input is a UserError."""
     from warehouse_mj.deploy import PolicyRunner
     from warehouse_mj_train import settings as run_settings
+    from warehouse_mj_train.distill import STUDENT_FILE
     from warehouse_mj_train.presets import TRAINING
 
     if not _NAME.match(name):
@@ -330,6 +335,10 @@ def ship(
         staged.chmod(_default_dir_mode())  # mkdtemp's 0700 would make the shipped folder private
         checkpoint_file = "checkpoint.zip" if ddpg else "checkpoint.pt"
         shutil.copyfile(checkpoint, staged / checkpoint_file)
+        shipped_files = [ONNX_NAME, checkpoint_file, SETTINGS_NAME]
+        if "distill" in settings and (run_dir / STUDENT_FILE).is_file():  # the distilled actor before PPO
+            shutil.copyfile(run_dir / STUDENT_FILE, staged / STUDENT_FILE)
+            shipped_files.append(STUDENT_FILE)
         if ddpg:
             _copy_ddpg_export(run_dir, checkpoint, staged / ONNX_NAME)
         else:
@@ -369,7 +378,7 @@ def ship(
             },
             "evaluation": evaluation or None,
             "note": note,
-            "files": {f: file_facts(staged / f) for f in (ONNX_NAME, checkpoint_file, SETTINGS_NAME)},
+            "files": {f: file_facts(staged / f) for f in shipped_files},
         }
         target = policies_dir / name
         write_text_atomic(staged / CARD_JSON, json.dumps(card, indent=1) + "\n")
