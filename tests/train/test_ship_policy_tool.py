@@ -273,8 +273,8 @@ def test_a_student_run_s_card_gives_its_distillation_stage_and_what_its_policy_r
     assert result.returncode == 0, result.stderr
     card = json.loads((policies / "student" / "card.json").read_text())
     # its student before PPO ships too, byte for byte: another fine-tuning can start from it
-    assert (policies / "student" / "student.pt").read_bytes() == (run / "student.pt").read_bytes()
     student = (run / "student.pt").read_bytes()
+    assert (policies / "student" / "student.pt").read_bytes() == student
     assert card["files"]["student.pt"] == {"bytes": len(student), "sha256": hashlib.sha256(student).hexdigest()}
     rounds = json.loads((run / "distill.json").read_text())
     stage = card["training"]["distillation"]
@@ -299,7 +299,7 @@ def test_a_student_run_s_card_gives_its_distillation_stage_and_what_its_policy_r
     result = _ship(ablation, "--checkpoint", "model_0.pt", "--name", "ablation", "--policies-dir", str(policies))
     assert result.returncode == 0, result.stderr
     card = json.loads((policies / "ablation" / "card.json").read_text())
-    assert (policies / "ablation" / "student.pt").read_bytes() == (run / "student.pt").read_bytes()
+    assert (policies / "ablation" / "student.pt").read_bytes() == student
     progress = [json.loads(line) for line in (ablation / "progress.jsonl").read_text().splitlines()]
     assert progress[-1]["minutes"] >= round(rounds[-1]["minutes"], 3)  # the copied stage's minutes are counted in
     text = (policies / "ablation" / "model_card.md").read_text()
