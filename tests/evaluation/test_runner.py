@@ -149,6 +149,32 @@ def test_records_have_every_field_and_agree_with_the_summary(tmp_path, scripted)
     assert list((out / "plots").glob("heatmap_fast_*.png"))
 
 
+def test_a_protective_field_s_share_of_each_episode_is_recorded_and_summarized(tmp_path, scripted, monkeypatch):
+    import warehouse_mj.policies as policies
+    from warehouse_mj.planners.protective_field import ProtectiveField, ProtectiveFieldConfig
+
+    plain = policies.load_policy
+
+    def load(spec, num_envs, robot, period):
+        if spec == "field:fast":
+            return ProtectiveField(Scripted("field:fast", 1.2), robot, ProtectiveFieldConfig.worst_case(robot, period))
+        return plain(spec, num_envs, robot, period)
+
+    monkeypatch.setattr(policies, "load_policy", load)
+    fielded, bare = tmp_path / "field", tmp_path / "bare"
+    run_evaluation(_spec("field:fast"), fielded, resume=False, workers=1, progress=False)
+    run_evaluation(_spec("fast"), bare, resume=False, workers=1, progress=False)
+    records = read_episodes(fielded / "episodes.jsonl")
+    shares = [r["field_cut_share"] for r in records]
+    assert all(0.0 <= s <= 1.0 for s in shares) and max(shares) > 0.0  # 1.2 m/s toward racks: the field caps some
+    assert len(set(shares)) > 1  # counted per episode, not over the policy's life
+    row = write_report(records, fielded)[0]
+    assert row["field_cut_share"] == pytest.approx(np.mean(shares))
+    bare_records = read_episodes(bare / "episodes.jsonl")
+    assert all("field_cut_share" not in r for r in bare_records)
+    assert write_report(bare_records, bare)[0]["field_cut_share"] is None
+
+
 def test_an_interrupted_run_keeps_its_episodes_and_resume_finishes_it(tmp_path, scripted, monkeypatch):
     out = tmp_path / "run"
     spec = _spec("fast", episodes=8)

@@ -92,11 +92,13 @@ def test_act_caps_the_speed_toward_an_obstacle_and_leaves_the_turn_alone(robot):
     assert command[1, 0] == 0.0  # inside the buffer: a stand
     assert command[2, 0] == robot.max_linear_speed_mps  # nothing ahead: the policy's own command
     np.testing.assert_array_equal(command[:, 1], 0.4)
-    assert field.cuts == 2
+    np.testing.assert_array_equal(field.cut_steps, [1, 1, 0])  # the first two capped, the third left alone
     backwards = ProtectiveField(FullSpeed(1, -0.5), robot, config)
     assert backwards.act({}, SimpleNamespace(ranges_m=_wall_scan(robot, x_m=-half_x - 0.05)[None]))[0, 0] == 0.0
+    field.act({}, state)
     field.reset(np.array([True, False, True]))
     np.testing.assert_array_equal(inner.resets[-1], [True, False, True])
+    np.testing.assert_array_equal(field.cut_steps, [0, 2, 0])  # a finished episode's count starts again
     assert field.name == "field:full_speed"
 
 

@@ -187,6 +187,12 @@ def _rate_entry(count: int, episodes: int) -> dict:
     return {"count": count, "rate": count / episodes, "rate_ci": list(wilson_interval(count, episodes))}
 
 
+def _mean_if_all(group: Sequence[dict], key: str) -> float | None:
+    """The mean of ``key`` over the group's records, None unless every record has it."""
+    values = [r.get(key) for r in group]
+    return float(np.mean(values)) if values and all(v is not None for v in values) else None
+
+
 def _median_or_none(values: list[float]) -> float | None:
     return float(np.median(values)) if values else None
 
@@ -295,6 +301,8 @@ def summarize(records: Iterable[dict]) -> list[dict]:
     collisions of records without attribution count in the headline rate and as kind "unknown",
     but in neither the moving nor the standing rate. ``mean_min_person_clearance_m`` is over the
     ``min_person_clearance_episodes`` episodes that recorded a clearance to people (None if none did).
+    ``field_cut_share`` is the mean share of an episode's steps in which a protective field capped
+    the command (None for a policy without one).
     """
     groups: dict[tuple[str, str, str, str], list[dict]] = {}
     for record in records:
@@ -334,6 +342,7 @@ def summarize(records: Iterable[dict]) -> list[dict]:
                 np.mean([r["smoothness_mean_abs_yaw_accel_radps2"] for r in group])
             ),
             "faults": sum(bool(r.get("fault")) for r in group),
+            "field_cut_share": _mean_if_all(group, "field_cut_share"),
             **collision_split(group),
             **near_miss_split(group),
             **collision_visibility_split(group),

@@ -89,7 +89,10 @@ class ProtectiveField:
         self._cos, self._sin = np.cos(angles), np.sin(angles)
         self._lidar_x_m = robot.lidar_x_m
         self._no_return_m = _NO_RETURN_FRACTION * robot.lidar_range_max_m
-        self.cuts = 0  # commands the field lowered, over the policy's life (a diagnostic)
+        # (N,) control steps of each environment's current episode in which the field lowered the
+        # command: how much of an episode the safety layer drove rather than the policy (the
+        # evaluation records it as ``field_cut_share``). Sized by the first ``act``.
+        self.cut_steps: np.ndarray | None = None
 
     def __getattr__(self, name: str):
         """What callers ask of the policy beyond ``act`` and ``reset`` (its observation, ...) is the inner's."""
@@ -98,7 +101,9 @@ class ProtectiveField:
         return getattr(self.inner, name)
 
     def reset(self, done: np.ndarray) -> None:
-        """The field keeps no state; the inner policy forgets the finished environments."""
+        """The finished environments' cut counts start again; the inner policy forgets them too."""
+        if self.cut_steps is not None:
+            self.cut_steps[done] = 0
         self.inner.reset(done)
 
     def free_distances_m(self, ranges_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -121,6 +126,8 @@ class ProtectiveField:
         ahead, behind = self.free_distances_m(state.ranges_m)
         v = commands[:, 0]
         capped = np.clip(v, -self.config.speed_cap_mps(behind), self.config.speed_cap_mps(ahead))
-        self.cuts += int(np.count_nonzero(capped != v))
+        if self.cut_steps is None or len(self.cut_steps) != len(v):
+            self.cut_steps = np.zeros(len(v), dtype=np.int64)
+        self.cut_steps += capped != v
         commands[:, 0] = capped
         return commands
