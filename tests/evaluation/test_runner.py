@@ -168,11 +168,15 @@ def test_a_protective_field_s_share_of_each_episode_is_recorded_and_summarized(t
     shares = [r["field_cut_share"] for r in records]
     assert all(0.0 <= s <= 1.0 for s in shares) and max(shares) > 0.0  # 1.2 m/s toward racks: the field caps some
     assert len(set(shares)) > 1  # counted per episode, not over the policy's life
+    brakes = [r["field_brake_share"] for r in records]
+    assert all(0.0 <= b <= s for b, s in zip(brakes, shares, strict=True)) and max(brakes) > 0.0
     row = write_report(records, fielded)[0]
     assert row["field_cut_share"] == pytest.approx(np.mean(shares))
+    assert row["field_brake_share"] == pytest.approx(np.mean(brakes))
     bare_records = read_episodes(bare / "episodes.jsonl")
-    assert all("field_cut_share" not in r for r in bare_records)
-    assert write_report(bare_records, bare)[0]["field_cut_share"] is None
+    assert all("field_cut_share" not in r and "field_brake_share" not in r for r in bare_records)
+    bare_row = write_report(bare_records, bare)[0]
+    assert bare_row["field_cut_share"] is None and bare_row["field_brake_share"] is None
 
 
 def test_an_interrupted_run_keeps_its_episodes_and_resume_finishes_it(tmp_path, scripted, monkeypatch):

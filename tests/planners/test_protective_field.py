@@ -85,7 +85,7 @@ def test_act_caps_the_speed_toward_an_obstacle_and_leaves_the_turn_alone(robot):
     inner = FullSpeed(3, robot.max_linear_speed_mps, 0.4)
     field = ProtectiveField(inner, robot, config)
     ranges = np.stack([_wall_scan(robot, x_m=half_x + 0.6), _wall_scan(robot, x_m=half_x + 0.05), _wall_scan(robot)])
-    state = SimpleNamespace(ranges_m=ranges)
+    state = SimpleNamespace(ranges_m=ranges, speed_mps=np.array([0.2, 0.5, 1.0]))
     command = field.act({}, state)
     ahead, _ = field.free_distances_m(ranges)
     assert command[0, 0] == pytest.approx(config.speed_cap_mps(ahead[:1])[0]) and command[0, 0] < inner.command[0, 0]
@@ -93,12 +93,16 @@ def test_act_caps_the_speed_toward_an_obstacle_and_leaves_the_turn_alone(robot):
     assert command[2, 0] == robot.max_linear_speed_mps  # nothing ahead: the policy's own command
     np.testing.assert_array_equal(command[:, 1], 0.4)
     np.testing.assert_array_equal(field.cut_steps, [1, 1, 0])  # the first two capped, the third left alone
+    np.testing.assert_array_equal(field.brake_steps, [0, 1, 0])  # at 0.2 m/s the first's cap is no brake
     backwards = ProtectiveField(FullSpeed(1, -0.5), robot, config)
-    assert backwards.act({}, SimpleNamespace(ranges_m=_wall_scan(robot, x_m=-half_x - 0.05)[None]))[0, 0] == 0.0
+    behind = SimpleNamespace(ranges_m=_wall_scan(robot, x_m=-half_x - 0.05)[None], speed_mps=np.array([-0.3]))
+    assert backwards.act({}, behind)[0, 0] == 0.0
+    np.testing.assert_array_equal(backwards.brake_steps, [1])  # reversing at 0.3 m/s, held at a stand
     field.act({}, state)
     field.reset(np.array([True, False, True]))
     np.testing.assert_array_equal(inner.resets[-1], [True, False, True])
     np.testing.assert_array_equal(field.cut_steps, [0, 2, 0])  # a finished episode's count starts again
+    np.testing.assert_array_equal(field.brake_steps, [0, 2, 0])
     assert field.name == "field:full_speed"
 
 

@@ -302,7 +302,8 @@ def summarize(records: Iterable[dict]) -> list[dict]:
     but in neither the moving nor the standing rate. ``mean_min_person_clearance_m`` is over the
     ``min_person_clearance_episodes`` episodes that recorded a clearance to people (None if none did).
     ``field_cut_share`` is the mean share of an episode's steps in which a protective field capped
-    the command (None for a policy without one).
+    the command, ``field_brake_share`` of those in which it capped it below the robot's speed
+    (None for a policy without a field).
     """
     groups: dict[tuple[str, str, str, str], list[dict]] = {}
     for record in records:
@@ -343,6 +344,7 @@ def summarize(records: Iterable[dict]) -> list[dict]:
             ),
             "faults": sum(bool(r.get("fault")) for r in group),
             "field_cut_share": _mean_if_all(group, "field_cut_share"),
+            "field_brake_share": _mean_if_all(group, "field_brake_share"),
             **collision_split(group),
             **near_miss_split(group),
             **collision_visibility_split(group),

@@ -160,14 +160,17 @@ def run_episodes(env: NavBatch, policy: Policy, spec: EvalSpec, episodes: Sequen
                 tracks[slot].append(_track_row(env.obstacles(slot)))
         finished = {e["env"]: e for e in info.get("episodes", ())}
         cut_steps = getattr(policy, "cut_steps", None)  # ProtectiveField's, counted in this act
+        brake_steps = getattr(policy, "brake_steps", None)
         refill = []
         for slot, summary in finished.items():
             episode = running[slot]
             if episode is None:
                 continue
             record = _record(spec, episode, summary, rows[slot], env.control_period_s)
-            if cut_steps is not None:  # a protective field: the share of the episode's steps it capped
-                record["field_cut_share"] = round(float(cut_steps[slot]) / max(len(rows[slot]) - 1, 1), _DECIMALS)
+            if cut_steps is not None:  # a protective field: the shares of the episode's steps it capped, braked
+                steps = max(len(rows[slot]) - 1, 1)
+                record["field_cut_share"] = round(float(cut_steps[slot]) / steps, _DECIMALS)
+                record["field_brake_share"] = round(float(brake_steps[slot]) / steps, _DECIMALS)
             if record["collision"] is not None:
                 record["collision"]["visibility"] = _explain_collision(env, slot, record, tracks[slot])
             records.append(record)

@@ -90,9 +90,13 @@ class ProtectiveField:
         self._lidar_x_m = robot.lidar_x_m
         self._no_return_m = _NO_RETURN_FRACTION * robot.lidar_range_max_m
         # (N,) control steps of each environment's current episode in which the field lowered the
-        # command: how much of an episode the safety layer drove rather than the policy (the
-        # evaluation records it as ``field_cut_share``). Sized by the first ``act``.
+        # speed command (``cut_steps``), and of those, the steps in which it lowered it below the
+        # speed the robot had (``brake_steps``): the field braked the robot rather than trimming a
+        # command the drive could not reach anyway (a weak or loaded drive lags its commands). How
+        # much of an episode the safety layer drove; the evaluation records both as shares
+        # (``field_cut_share``, ``field_brake_share``). Sized by the first ``act``.
         self.cut_steps: np.ndarray | None = None
+        self.brake_steps: np.ndarray | None = None
 
     def __getattr__(self, name: str):
         """What callers ask of the policy beyond ``act`` and ``reset`` (its observation, ...) is the inner's."""
@@ -104,6 +108,7 @@ class ProtectiveField:
         """The finished environments' cut counts start again; the inner policy forgets them too."""
         if self.cut_steps is not None:
             self.cut_steps[done] = 0
+            self.brake_steps[done] = 0
         self.inner.reset(done)
 
     def free_distances_m(self, ranges_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -128,6 +133,9 @@ class ProtectiveField:
         capped = np.clip(v, -self.config.speed_cap_mps(behind), self.config.speed_cap_mps(ahead))
         if self.cut_steps is None or len(self.cut_steps) != len(v):
             self.cut_steps = np.zeros(len(v), dtype=np.int64)
-        self.cut_steps += capped != v
+            self.brake_steps = np.zeros(len(v), dtype=np.int64)
+        cut = capped != v
+        self.cut_steps += cut
+        self.brake_steps += cut & (np.abs(capped) < np.abs(state.speed_mps))
         commands[:, 0] = capped
         return commands
