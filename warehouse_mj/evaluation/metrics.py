@@ -255,12 +255,10 @@ def near_miss_split(group: Sequence[dict]) -> dict:
     there): it is not a near-miss. Both are None for records written before they were recorded.
     """
     split = [r.get("near_misses_by_kind") for r in group]
-    spawn = [r.get("spawn_visits") for r in group]
     by_kind = None
     if split and all(s is not None for s in split):
         by_kind = {k: float(np.mean([s.get(k, 0) for s in split])) for k in COLLISION_KINDS}
-    spawn_mean = float(np.mean(spawn)) if spawn and all(v is not None for v in spawn) else None
-    return {"near_misses_by_kind_per_episode": by_kind, "spawn_visits_per_episode": spawn_mean}
+    return {"near_misses_by_kind_per_episode": by_kind, "spawn_visits_per_episode": _mean_if_all(group, "spawn_visits")}
 
 
 def collision_visibility_split(group: Sequence[dict]) -> dict:
